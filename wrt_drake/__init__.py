@@ -1,0 +1,1 @@
+"""wrt-drake: task-driven tactile exploration for a Barrett WAM + BarrettHand on Drake."""
