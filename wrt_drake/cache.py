@@ -1,0 +1,63 @@
+"""On-disk cache for derived data (signed-distance grids, convex decompositions, nominal observations).
+
+Every entry is keyed by a SHA-256 hash of its inputs, so a changed input can never return a stale result,
+and deleting the cache folder changes nothing but speed. The folder is ``$WRT_DRAKE_CACHE`` if set, else
+``~/.cache/wrt_drake``. Nothing in it is ever committed.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+
+def cache_dir() -> Path:
+    """The cache root, created on first use."""
+    root = Path(os.environ.get("WRT_DRAKE_CACHE", Path.home() / ".cache" / "wrt_drake"))
+    root.mkdir(parents=True, exist_ok=True)
+    return root
+
+
+def cache_key(*parts: Any) -> str:
+    """A stable hex key from any mix of bytes, str, and JSON-serialisable values."""
+    digest = hashlib.sha256()
+    for part in parts:
+        if isinstance(part, bytes):
+            digest.update(part)
+        elif isinstance(part, str):
+            digest.update(part.encode())
+        else:
+            digest.update(json.dumps(part, sort_keys=True, default=str).encode())
+        digest.update(b"\x00")
+    return digest.hexdigest()[:32]
+
+
+def cache_path(kind: str, key: str, suffix: str) -> Path:
+    """Where the entry ``key`` of kind ``kind`` lives (the file may not exist yet)."""
+    folder = cache_dir() / kind
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder / f"{key}{suffix}"
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` so that a reader never sees a half-written file."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Text variant of :func:`atomic_write_bytes`."""
+    atomic_write_bytes(path, text.encode())
