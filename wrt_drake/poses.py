@@ -1,0 +1,106 @@
+"""Rigid-transform helpers on 4x4 homogeneous matrices (numpy only, no pydrake).
+
+Monogram notation: ``X_AB`` is the pose of frame B in frame A, ``p_AQ`` the position of point Q in A, and
+``X_AC = X_AB @ X_BC``. A planar object pose ``w = (x, y, theta)`` is the pose ``X_WO`` of the object frame O
+in the world W: a translation (x, y, 0) and a rotation theta about the world z axis.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def rotation_x(angle: float) -> np.ndarray:
+    """3x3 rotation about x by ``angle`` radians."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def rotation_y(angle: float) -> np.ndarray:
+    """3x3 rotation about y by ``angle`` radians."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def rotation_z(angle: float) -> np.ndarray:
+    """3x3 rotation about z by ``angle`` radians."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def rotation_rpy(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """Drake's RollPitchYaw convention: ``R = Rz(yaw) @ Ry(pitch) @ Rx(roll)``."""
+    return rotation_z(yaw) @ rotation_y(pitch) @ rotation_x(roll)
+
+
+def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
+    """Inverse of :func:`rotation_rpy`: (roll, pitch, yaw), pitch in [-pi/2, pi/2]."""
+    pitch = np.arcsin(np.clip(-R[2, 0], -1.0, 1.0))
+    roll = np.arctan2(R[2, 1], R[2, 2])
+    yaw = np.arctan2(R[1, 0], R[0, 0])
+    return np.array([roll, pitch, yaw])
+
+
+def transform(R: np.ndarray | None = None, p: np.ndarray | None = None) -> np.ndarray:
+    """4x4 transform from a rotation matrix and a translation (either may be omitted)."""
+    X = np.eye(4)
+    if R is not None:
+        X[:3, :3] = R
+    if p is not None:
+        X[:3, 3] = p
+    return X
+
+
+def transform_from_xyz_rpy(xyz, rpy) -> np.ndarray:
+    """4x4 transform from a translation and (roll, pitch, yaw) in radians."""
+    return transform(rotation_rpy(*rpy), np.asarray(xyz, dtype=float))
+
+
+def invert(X: np.ndarray) -> np.ndarray:
+    """Inverse of a rigid transform (or a stack of them, shape (..., 4, 4))."""
+    R = X[..., :3, :3]
+    p = X[..., :3, 3]
+    Xi = np.zeros_like(X)
+    Rt = np.swapaxes(R, -1, -2)
+    Xi[..., :3, :3] = Rt
+    Xi[..., :3, 3] = -np.einsum("...ij,...j->...i", Rt, p)
+    Xi[..., 3, 3] = 1.0
+    return Xi
+
+
+def planar_pose_matrix(x: float, y: float, theta: float) -> np.ndarray:
+    """``X_WO`` for the planar pose (x, y, theta)."""
+    return transform(rotation_z(theta), np.array([x, y, 0.0]))
+
+
+def planar_pose_from_matrix(X_WO: np.ndarray) -> np.ndarray:
+    """(x, y, theta) of a transform, projecting its rotation onto the world z axis."""
+    return np.array([X_WO[0, 3], X_WO[1, 3], np.arctan2(X_WO[1, 0], X_WO[0, 0])])
+
+
+def wrap_angle(angle):
+    """Wrap to [-pi, pi)."""
+    return (np.asarray(angle) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def compose_planar(w_a, w_b) -> np.ndarray:
+    """Planar composition ``w_a (+) w_b``: the pose ``w_b`` expressed in frame ``w_a``, returned in world."""
+    xa, ya, ta = w_a
+    xb, yb, tb = w_b
+    c, s = np.cos(ta), np.sin(ta)
+    return np.array([xa + c * xb - s * yb, ya + s * xb + c * yb, float(wrap_angle(ta + tb))])
+
+
+def relative_planar(w_a, w_b) -> np.ndarray:
+    """``w_a^-1 (+) w_b``: the pose ``w_b`` expressed in the frame of ``w_a``."""
+    xa, ya, ta = w_a
+    xb, yb, tb = w_b
+    c, s = np.cos(ta), np.sin(ta)
+    dx, dy = xb - xa, yb - ya
+    return np.array([c * dx + s * dy, -s * dx + c * dy, float(wrap_angle(tb - ta))])
+
+
+def rotation_angle_between(R_a: np.ndarray, R_b: np.ndarray) -> float:
+    """The angle (rad) of the rotation that takes ``R_a`` to ``R_b``."""
+    cos_angle = (np.trace(R_a.T @ R_b) - 1.0) / 2.0
+    return float(np.arccos(np.clip(cos_angle, -1.0, 1.0)))

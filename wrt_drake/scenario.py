@@ -1,0 +1,130 @@
+"""Scenario files: one YAML document describes one station and one episode.
+
+Loaded into the typed dataclasses below with :func:`load_scenario`; an unknown key or a bad value is a
+:class:`~wrt_drake.typed_yaml.ConfigError` naming the file and the key. Units are SI except where a key says
+otherwise (``theta_deg``). Every random draw of an episode flows from ``seed``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+
+from wrt_drake.typed_yaml import load_dataclass, load_yaml_file, non_negative, positive
+
+ROBOTS = ("floating", "wam")
+CONTACT_MODELS = ("point", "hydroelastic_with_fallback", "hydroelastic")
+
+
+@dataclass
+class PlanarPose:
+    """A planar object pose on the table: x, y in metres, theta in degrees about the world z axis."""
+
+    x_m: float = 0.0
+    y_m: float = 0.0
+    theta_deg: float = 0.0
+
+    def as_vector(self) -> np.ndarray:
+        """(x, y, theta) with theta in radians."""
+        return np.array([self.x_m, self.y_m, np.deg2rad(self.theta_deg)])
+
+    @staticmethod
+    def from_vector(w) -> "PlanarPose":
+        return PlanarPose(x_m=float(w[0]), y_m=float(w[1]), theta_deg=float(np.rad2deg(w[2])))
+
+
+@dataclass
+class PlantConfig:
+    """Drake MultibodyPlant settings: discrete time step (s) and contact model."""
+
+    time_step: float = field(default=0.002, metadata={"check": positive})
+    contact_model: str = field(default="point", metadata={"choices": CONTACT_MODELS})
+    discrete_contact_approximation: str = field(default="sap", metadata={"choices": ("sap", "lagged", "similar")})
+
+
+@dataclass
+class SensorConfig:
+    """Tactile sensor model of the simulated hand.
+
+    ``fingertip_location_sigma_m`` and ``fingertip_normal_sigma_deg``: the noise added to the contact
+    location and normal that each fingertip's 6-axis sensor reports; ``*_threshold_n``: the force (N) above
+    which a fingertip sensor or a pad reports a contact.
+    """
+
+    fingertip_location_sigma_m: float = field(default=0.002, metadata={"check": non_negative})
+    fingertip_normal_sigma_deg: float = field(default=5.0, metadata={"check": non_negative})
+    fingertip_threshold_n: float = field(default=0.3, metadata={"check": non_negative})
+    pad_threshold_n: float = field(default=0.3, metadata={"check": non_negative})
+    period_s: float = field(default=0.004, metadata={"check": positive})
+
+
+@dataclass
+class ExecutionConfig:
+    """Speeds and timings of WRT execution.
+
+    ``approach_speed_m_s``: Cartesian hand speed of the guarded move; ``transit_speed_m_s``: speed from the
+    common start configuration to the first waypoint; ``finger_speed_rad_s``: inner-joint closing speed;
+    ``squeeze_rad``: how far past first contact the fingers are commanded for a final grasp (grip force);
+    ``lift_height_m``: how high a final grasp lifts the object; ``control_period_s``: executor update period.
+    """
+
+    approach_speed_m_s: float = field(default=0.15, metadata={"check": positive})
+    transit_speed_m_s: float = field(default=0.6, metadata={"check": positive})
+    rotation_speed_rad_s: float = field(default=2.5, metadata={"check": positive})
+    finger_speed_rad_s: float = field(default=3.0, metadata={"check": positive})
+    squeeze_rad: float = field(default=0.4, metadata={"check": non_negative})
+    lift_height_m: float = field(default=0.12, metadata={"check": positive})
+    control_period_s: float = field(default=0.004, metadata={"check": positive})
+    settle_time_s: float = field(default=0.15, metadata={"check": non_negative})
+    timeout_s: float = field(default=30.0, metadata={"check": positive})
+
+
+@dataclass
+class Scenario:
+    """One station and one episode.
+
+    ``robot``: ``floating`` (the BarrettHand on six gantry joints, fast) or ``wam`` (the 7-DOF WAM with the
+    hand on its flange). ``object``: an object name from ``models/objects`` (see ``wrt-drake objects``), or
+    ``object_file``: a path to a user's object YAML. ``nominal_pose``: the initial pose estimate (where the
+    WRTs are instantiated); ``true_pose``: where the object really is (defaults to the nominal pose).
+    ``wam_base``: the WAM base position in world (m). ``hardware``/``lcm_url``: run against a real robot.
+    """
+
+    robot: str = field(default="floating", metadata={"choices": ROBOTS})
+    object: str = "can"
+    object_file: Optional[Path] = None
+    nominal_pose: PlanarPose = field(default_factory=PlanarPose)
+    true_pose: Optional[PlanarPose] = None
+    seed: int = 0
+    plant: PlantConfig = field(default_factory=PlantConfig)
+    sensors: SensorConfig = field(default_factory=SensorConfig)
+    execution: ExecutionConfig = field(default_factory=ExecutionConfig)
+    wam_base: tuple[float, float, float] = (-0.60, 0.0, 0.0)
+    hardware: bool = False
+    lcm_url: str = "memq://"
+    source: str = field(default="<defaults>", init=False, compare=False)
+
+    def true_planar_pose(self) -> np.ndarray:
+        """The true object pose (x, y, theta[rad]); the nominal pose when none is given."""
+        return (self.true_pose or self.nominal_pose).as_vector()
+
+    def with_changes(self, **changes) -> "Scenario":
+        return dataclasses.replace(self, **changes)
+
+
+def load_scenario(path: Path | str) -> Scenario:
+    """Load a scenario YAML file; errors name the file and the key."""
+    scenario = load_yaml_file(Scenario, path)
+    scenario.source = str(path)
+    if scenario.object_file is not None and not scenario.object_file.is_absolute():
+        scenario.object_file = (Path(path).parent / scenario.object_file).resolve()
+    return scenario
+
+
+def scenario_from_dict(data: dict, where: str = "scenario") -> Scenario:
+    """Build a scenario from an already-parsed mapping (e.g. in tests and notebooks)."""
+    return load_dataclass(Scenario, data, where=where)

@@ -1,0 +1,1 @@
+"""Task layer: world relative trajectories, observations, goal grasps (no pydrake)."""
