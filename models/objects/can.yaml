@@ -1,0 +1,19 @@
+# A 12 oz (355 ml) soda can, full.
+name: can
+description: Full 355 ml aluminium soda can standing upright (r = 33 mm, h = 122 mm).
+why: >
+  The paper's easiest object: rotationally symmetric, and the hand only has to envelop it, so its goal
+  region is large and orientation is irrelevant.
+mass_kg: 0.37
+rotational_symmetry: true
+friction: 0.6
+pieces:
+  - {kind: cylinder, name: body, radius_m: 0.033, length_m: 0.122, xyz_m: [0, 0, 0.061]}
+goal_grasp:
+  # Side grasp from -x: H z = +x_O (toward the can), H y = +y_O, H x = -z_O. Palm 5 mm from the can,
+  # fingers wrap it at mid height (F1 at z=0.09, F3 at 0.065, F2 at 0.04).
+  xyz_m: [-0.118, 0, 0.065]
+  rpy_deg: [0, 90, 0]
+  spread_deg: 0
+  approach: {direction: [0, 0, 1], distance_m: 0.10}
+  tolerance: {x_m: 0.025, y_m: 0.03, theta_deg: 180}

@@ -1,0 +1,22 @@
+name: cooler
+description: >
+  Small picnic cooler (350 x 230 x 250 mm body, 360 x 240 mm lid) with its bail handle locked upright:
+  a 24 mm bar 75 mm above the lid on two posts.
+why: >
+  Large box whose body is far too wide for the hand; only the thin handle bar is graspable, so a small
+  feature on a big object has to be localised.
+mass_kg: 2.2
+friction: 0.6
+pieces:
+  - {kind: box, name: body, size_m: [0.35, 0.23, 0.25], xyz_m: [0, 0, 0.125]}
+  - {kind: box, name: lid, size_m: [0.36, 0.24, 0.035], xyz_m: [0, 0, 0.2655]}
+  - {kind: box, name: post_left, size_m: [0.02, 0.03, 0.09], xyz_m: [-0.09, 0, 0.325]}
+  - {kind: box, name: post_right, size_m: [0.02, 0.03, 0.09], xyz_m: [0.09, 0, 0.325]}
+  - {kind: cylinder, name: bar, radius_m: 0.012, length_m: 0.20, xyz_m: [0, 0, 0.37], rpy_deg: [0, 90, 0]}
+goal_grasp:
+  # Top grasp on the bar: H z = -z_O, H y = +y_O (squeeze across the bar), palm 5 mm above the bar;
+  # the knuckles are 104 mm above the lid, so the fingers wrap under the bar (75 mm clearance).
+  xyz_m: [0, 0, 0.467]
+  rpy_deg: [0, 180, 0]
+  spread_deg: 0
+  tolerance: {x_m: 0.035, y_m: 0.012, theta_deg: 10}

@@ -1,0 +1,20 @@
+# A tapered 8 oz paper cup with a drink in it; the taper is four stacked cylinders.
+name: cup
+description: Tapered 8 oz paper cup (bottom r = 29 mm, top r = 38 mm, h = 92 mm) holding a drink.
+why: >
+  Small and rotationally symmetric; the paper notes its goal set (about 1 cm) is on the order of the
+  belief-grid cell, so it needs precise localisation. The stepped taper makes contact height informative.
+mass_kg: 0.25
+rotational_symmetry: true
+friction: 0.5
+pieces:
+  - {kind: cylinder, name: band_0, radius_m: 0.029, length_m: 0.023, xyz_m: [0, 0, 0.0115]}
+  - {kind: cylinder, name: band_1, radius_m: 0.032, length_m: 0.025, xyz_m: [0, 0, 0.0335]}
+  - {kind: cylinder, name: band_2, radius_m: 0.035, length_m: 0.025, xyz_m: [0, 0, 0.0565]}
+  - {kind: cylinder, name: band_3, radius_m: 0.038, length_m: 0.025, xyz_m: [0, 0, 0.0795]}
+goal_grasp:
+  # Side grasp from -x at z = 0.055 (band r = 35 mm), palm 4 mm from the cup.
+  xyz_m: [-0.119, 0, 0.055]
+  rpy_deg: [0, 90, 0]
+  spread_deg: 0
+  tolerance: {x_m: 0.01, y_m: 0.012, theta_deg: 180}

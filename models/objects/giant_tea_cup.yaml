@@ -1,0 +1,29 @@
+name: giant_tea_cup
+description: >
+  Oversized ceramic tea cup (body r = 65 mm, 110 mm tall on a r = 45 mm foot) with a thin ring handle
+  (10 mm thick ring, 30 mm centre-line radius) on its +x side.
+why: >
+  Rotationally symmetric except for a thin handle: the handle is the only orientation cue and is thin
+  enough (modelled as eight 5 mm capsules, so its thinness is real) to defeat a coarse collision-depth
+  computation, as in the paper's failure case.
+mass_kg: 0.6
+friction: 0.6
+pieces:
+  - {kind: cylinder, name: foot, radius_m: 0.045, length_m: 0.014, xyz_m: [0, 0, 0.007]}
+  - {kind: cylinder, name: body, radius_m: 0.065, length_m: 0.098, xyz_m: [0, 0, 0.061]}
+  # Ring handle in the x-z plane, centre (0.091, 0, 0.064), centre-line radius 0.030: eight chords.
+  - {kind: capsule, name: handle_0, radius_m: 0.005, length_m: 0.0230, xyz_m: [0.1166, 0.0, 0.0746], rpy_deg: [0, -22.5, 0]}
+  - {kind: capsule, name: handle_1, radius_m: 0.005, length_m: 0.0230, xyz_m: [0.1016, 0.0, 0.0896], rpy_deg: [0, -67.5, 0]}
+  - {kind: capsule, name: handle_2, radius_m: 0.005, length_m: 0.0230, xyz_m: [0.0804, 0.0, 0.0896], rpy_deg: [0, -112.5, 0]}
+  - {kind: capsule, name: handle_3, radius_m: 0.005, length_m: 0.0230, xyz_m: [0.0654, 0.0, 0.0746], rpy_deg: [0, -157.5, 0]}
+  - {kind: capsule, name: handle_4, radius_m: 0.005, length_m: 0.0230, xyz_m: [0.0654, 0.0, 0.0534], rpy_deg: [0, 157.5, 0]}
+  - {kind: capsule, name: handle_5, radius_m: 0.005, length_m: 0.0230, xyz_m: [0.0804, 0.0, 0.0384], rpy_deg: [0, 112.5, 0]}
+  - {kind: capsule, name: handle_6, radius_m: 0.005, length_m: 0.0230, xyz_m: [0.1016, 0.0, 0.0384], rpy_deg: [0, 67.5, 0]}
+  - {kind: capsule, name: handle_7, radius_m: 0.005, length_m: 0.0230, xyz_m: [0.1166, 0.0, 0.0534], rpy_deg: [0, 22.5, 0]}
+goal_grasp:
+  # Side grasp of the body from -x (opposite the handle), palm 5 mm from the body; the fingertips end
+  # on the handle side, so a large orientation error puts the handle under a finger.
+  xyz_m: [-0.150, 0, 0.065]
+  rpy_deg: [0, 90, 0]
+  spread_deg: 0
+  tolerance: {x_m: 0.015, y_m: 0.02, theta_deg: 30}

@@ -1,0 +1,25 @@
+name: spray_bottle
+description: >
+  500 ml trigger spray bottle: stadium-section body 55 x 100 x 170 mm, neck, and a trigger head whose
+  nozzle points along +x (243 mm tall overall).
+why: >
+  Tall and top-heavy with a non-convex head: the body is symmetric under a half turn but the head and
+  trigger are not, so the hand must tell front from back; its rounded ends give curved contacts unlike
+  the boxes.
+mass_kg: 0.6
+friction: 0.5
+pieces:
+  - {kind: box, name: body_core, size_m: [0.055, 0.045, 0.17], xyz_m: [0, 0, 0.085]}
+  - {kind: cylinder, name: body_left, radius_m: 0.0275, length_m: 0.17, xyz_m: [0, -0.0225, 0.085]}
+  - {kind: cylinder, name: body_right, radius_m: 0.0275, length_m: 0.17, xyz_m: [0, 0.0225, 0.085]}
+  - {kind: cylinder, name: neck, radius_m: 0.016, length_m: 0.032, xyz_m: [0, 0, 0.184]}
+  - {kind: box, name: head, size_m: [0.075, 0.04, 0.045], xyz_m: [0.015, 0, 0.2205]}
+  - {kind: cylinder, name: nozzle, radius_m: 0.008, length_m: 0.02, xyz_m: [0.06, 0, 0.23], rpy_deg: [0, 90, 0]}
+  - {kind: box, name: trigger, size_m: [0.012, 0.02, 0.04], xyz_m: [0.045, 0, 0.18]}
+goal_grasp:
+  # Side grasp of the body from -y (on a rounded end): H z = +y_O, H y = +x_O (squeeze across the 55 mm
+  # depth, F3 in front), H x = +z_O; palm 4 mm from the body at mid height.
+  xyz_m: [0, -0.134, 0.09]
+  rpy_deg: [0, -90, -90]
+  spread_deg: 0
+  tolerance: {x_m: 0.012, y_m: 0.02, theta_deg: 12}

@@ -1,0 +1,21 @@
+name: toblerone
+description: >
+  Triangular-prism chocolate box (360 g bar: 300 mm long, 65 mm equilateral cross-section) lying on one
+  rectangular face, long along x. The prism is a mesh piece, authored standing on end and laid down by
+  `resting`.
+why: >
+  Unlike every paper object, two of its faces slope at 60 degrees, so contact normals are neither
+  horizontal nor vertical and one touch couples y with height; it is also long, so like the box a
+  centred top grasp reveals nothing along its axis.
+mass_kg: 0.38
+friction: 0.5
+resting: {rpy_deg: [0, 90, 0], origin: bbox}
+pieces:
+  - {kind: mesh, name: prism, file: meshes/triangular_prism.obj, scale: [0.065, 0.065, 0.30]}
+goal_grasp:
+  # Top grasp at mid-length: H z = -z_O, H y = +y_O; palm at z = 0.08 (24 mm above the ridge), so the
+  # fingers close on both sloped faces while the inner links stay above the table.
+  xyz_m: [0, 0, 0.16]
+  rpy_deg: [0, 180, 0]
+  spread_deg: 0
+  tolerance: {x_m: 0.03, y_m: 0.012, theta_deg: 8}
