@@ -114,3 +114,25 @@ class Observation:
         return {a.name: {"stopped_by_contact": a.stopped_by_contact,
                          "contacts": [c.to_dict() for c in a.contacts],
                          "path_samples": int(len(a.X_WH_path))} for a in self.aspects}
+
+
+@dataclass(frozen=True)
+class TactileFrame:
+    """What every tactile sensor reports at one instant: the contacts currently felt.
+
+    ``contacts`` holds one :class:`Contact` per sensor that is in contact (sensors not in contact are
+    absent). ``finger_of`` maps a sensor name to its finger aspect (``"f1"``..``"f3"``) or ``None`` (palm).
+    """
+
+    time: float
+    contacts: tuple[Contact, ...]
+    finger_of: dict
+
+    def any_contact(self) -> bool:
+        return bool(self.contacts)
+
+    def finger_contacts(self, finger: str) -> tuple[Contact, ...]:
+        return tuple(c for c in self.contacts if self.finger_of.get(c.sensor) == finger)
+
+    def sensor_names(self) -> list[str]:
+        return [c.sensor for c in self.contacts]

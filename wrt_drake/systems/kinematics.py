@@ -1,0 +1,152 @@
+"""Arm kinematics for WRT execution: hand pose from arm joints, and joint paths for hand-pose waypoints.
+
+Two robot variants share one interface (:class:`ArmKinematics`):
+
+* :class:`GantryKinematics` - the floating hand's six gantry joints ``q = (x, y, z, yaw, pitch, roll)``
+  with ``X_WE = T(x, y, z) Rz(yaw) Ry(pitch) Rx(roll)`` for the gantry's end frame E and the hand welded at
+  ``X_EH = Rz(-pi/2)``; closed form. The weld puts E's x axis along the hand's y axis (the axis the
+  fingers close across), which stays horizontal for top-down, side and tilted grasps, so the gimbal
+  singularity (E's x axis vertical) is never met by the grasps this package uses.
+* :class:`WamKinematics` - the 7-DOF WAM; Drake's ``InverseKinematics`` on a kinematics-only plant,
+  solved along a densely sampled Cartesian path, each solve seeded by the last.
+
+``plan(X_WH_waypoints, q_from)`` returns a dense joint path that moves the hand along straight Cartesian
+segments through the waypoints (positions linear, orientations by slerp) or raises :class:`Unreachable`
+naming the waypoint that cannot be reached.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from wrt_drake import poses
+
+
+class Unreachable(RuntimeError):
+    """A WRT's hand pose cannot be reached by the arm (joint limits, workspace, or no IK solution)."""
+
+
+def _slerp_rotation(R0: np.ndarray, R1: np.ndarray, s: float) -> np.ndarray:
+    """Rotation a fraction ``s`` of the way from ``R0`` to ``R1`` along the geodesic."""
+    R = R0.T @ R1
+    angle = np.arccos(np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0))
+    if angle < 1e-9:
+        return R0.copy()
+    if np.pi - angle < 1e-6:
+        # Axis from the symmetric part for a half-turn.
+        w, v = np.linalg.eigh((R + R.T) / 2.0)
+        axis = v[:, np.argmax(w)]
+    else:
+        axis = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) / (2.0 * np.sin(angle))
+    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    a = s * angle
+    return R0 @ (np.eye(3) + np.sin(a) * K + (1.0 - np.cos(a)) * K @ K)
+
+
+def densify_cartesian(X_WH_waypoints: np.ndarray, max_step: float = 0.01,
+                      max_angle_step: float = 0.05) -> tuple[np.ndarray, np.ndarray]:
+    """Sample straight Cartesian segments through the waypoints.
+
+    Returns ``(X_WH_samples (N,4,4), waypoint_index (N,))`` where ``waypoint_index[k]`` is the index of the
+    waypoint that sample k moves toward (0 for the first sample).
+    """
+    samples = [X_WH_waypoints[0]]
+    towards = [0]
+    for i in range(1, len(X_WH_waypoints)):
+        X0, X1 = X_WH_waypoints[i - 1], X_WH_waypoints[i]
+        distance = np.linalg.norm(X1[:3, 3] - X0[:3, 3])
+        angle = poses.rotation_angle_between(X0[:3, :3], X1[:3, :3])
+        steps = max(1, int(np.ceil(max(distance / max_step, angle / max_angle_step))))
+        for k in range(1, steps + 1):
+            s = k / steps
+            X = np.eye(4)
+            X[:3, :3] = _slerp_rotation(X0[:3, :3], X1[:3, :3], s)
+            X[:3, 3] = (1.0 - s) * X0[:3, 3] + s * X1[:3, 3]
+            samples.append(X)
+            towards.append(i)
+    return np.stack(samples), np.array(towards)
+
+
+@dataclass
+class ArmKinematics:
+    """Common interface: joint limits, velocity limits, the start configuration, FK and path planning."""
+
+    q_lower: np.ndarray
+    q_upper: np.ndarray
+    v_max: np.ndarray
+    q_start: np.ndarray
+
+    @property
+    def num_positions(self) -> int:
+        return len(self.q_lower)
+
+    def hand_pose(self, q: np.ndarray) -> np.ndarray:  # pragma: no cover - interface
+        raise NotImplementedError
+
+    def solve(self, X_WH: np.ndarray, q_seed: np.ndarray) -> np.ndarray | None:  # pragma: no cover
+        raise NotImplementedError
+
+    def within_limits(self, q: np.ndarray, tolerance: float = 1e-6) -> bool:
+        return bool(np.all(q >= self.q_lower - tolerance) and np.all(q <= self.q_upper + tolerance))
+
+    def plan(self, X_WH_waypoints: np.ndarray, q_from: np.ndarray, max_joint_jump: float = 0.35,
+             names: list[str] | None = None) -> np.ndarray:
+        """Dense joint path from ``q_from`` through the hand waypoints (straight Cartesian segments).
+
+        The path starts at ``q_from`` (whose hand pose is prepended as the first waypoint). Raises
+        :class:`Unreachable` if a sample has no IK solution within joint limits, or if consecutive samples
+        jump by more than ``max_joint_jump`` rad (an IK branch switch the real arm could not follow).
+        """
+        X_start = self.hand_pose(q_from)
+        waypoints = np.concatenate([X_start[None], np.asarray(X_WH_waypoints)])
+        samples, towards = densify_cartesian(waypoints)
+        path = [np.asarray(q_from, dtype=float)]
+        for X_WH, target in zip(samples[1:], towards[1:]):
+            q = self.solve(X_WH, path[-1])
+            label = names[target - 1] if names else f"waypoint {target - 1}"
+            if q is None or not self.within_limits(q):
+                raise Unreachable(f"{label} is out of reach: no joint solution for hand position "
+                                  f"{np.round(X_WH[:3, 3], 3).tolist()} within the joint limits")
+            if np.max(np.abs(q - path[-1])) > max_joint_jump:
+                raise Unreachable(f"{label}: the arm would have to jump between IK branches "
+                                  f"({np.max(np.abs(q - path[-1])):.2f} rad in one step)")
+            path.append(q)
+        return np.stack(path)
+
+
+X_EH_GANTRY = poses.transform(poses.rotation_z(-np.pi / 2))
+
+
+class GantryKinematics(ArmKinematics):
+    """The floating hand: ``q = (x, y, z, yaw, pitch, roll)``, ``X_WH = T(x,y,z) Rz(yaw) Ry(pitch) Rx(roll) X_EH``."""
+
+    def __init__(self, q_start: np.ndarray, position_limit: float = 2.0, angle_limit: float = 4 * np.pi,
+                 v_max_linear: float = 1.0, v_max_angular: float = 3.0):
+        lower = np.array([-position_limit] * 3 + [-angle_limit] * 3)
+        super().__init__(q_lower=lower, q_upper=-lower,
+                         v_max=np.array([v_max_linear] * 3 + [v_max_angular] * 3),
+                         q_start=np.asarray(q_start, dtype=float))
+
+    def hand_pose(self, q: np.ndarray) -> np.ndarray:
+        x, y, z, yaw, pitch, roll = q
+        return poses.transform(poses.rotation_rpy(roll, pitch, yaw), np.array([x, y, z])) @ X_EH_GANTRY
+
+    def solve(self, X_WH: np.ndarray, q_seed: np.ndarray) -> np.ndarray | None:
+        X_WE = X_WH @ poses.invert(X_EH_GANTRY)
+        roll, pitch, yaw = poses.rpy_from_rotation(X_WE[:3, :3])
+        if abs(abs(pitch) - np.pi / 2) < 1e-3:
+            return None  # gimbal singularity of the gantry's wrist
+        angles = np.array([yaw, pitch, roll])
+        seed = np.asarray(q_seed[3:6])
+        # Unwrap each angle to the copy nearest the seed so the path is continuous.
+        angles = seed + poses.wrap_angle(angles - seed)
+        return np.concatenate([X_WE[:3, 3], angles])
+
+    @staticmethod
+    def from_hand_pose(X_WH: np.ndarray) -> np.ndarray:
+        """Gantry coordinates of a hand pose (angles in their principal range)."""
+        X_WE = X_WH @ poses.invert(X_EH_GANTRY)
+        roll, pitch, yaw = poses.rpy_from_rotation(X_WE[:3, :3])
+        return np.concatenate([X_WE[:3, 3], [yaw, pitch, roll]])

@@ -1,0 +1,164 @@
+"""TactileSensorSystem: the plant's ContactResults turned into what the hand's sensors report.
+
+Sensor model (the paper's robot, section IV):
+
+* a **fingertip 6-axis force/torque sensor** feels every contact on its fingertip body. From the net
+  wrench it reports contact yes/no (``|F| > threshold``), the contact location (the force-weighted centroid of
+  the contact points, which is what intrinsic contact sensing recovers from a single contact), the normal
+  (direction of the net force on the fingertip, i.e. the object's outward surface normal plus friction tilt)
+  and the force magnitude. Location and normal get seeded Gaussian noise.
+* a **binary pad** says only "contact somewhere on me": on when the force on its geometry exceeds a
+  threshold; it is reported at the pad centre with normal ``-n_pad`` (the object's surface faces the pad).
+* **unsensed** geometry (palm sides, knuckles, the arm) reports nothing, though its contacts still push.
+
+Noise is drawn from ``numpy.random.default_rng((seed, tick))`` with ``tick = round(t / period)``, so a
+reading is a pure function of the seed and the time: re-evaluating the port never changes it, and two runs
+with the same seed feel the same thing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.common.value import AbstractValue, List, Value
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import ContactResults
+from pydrake.systems.framework import LeafSystem
+
+from wrt_drake.task.observation import Contact, TactileFrame
+
+FINGERTIP_FT = "fingertip_ft"
+PAD = "pad"
+
+
+@dataclass(frozen=True)
+class SensorSite:
+    """One tactile sensor bound to the plant: its geometries, body and pad geometry in the body frame."""
+
+    name: str
+    kind: str
+    finger: str | None
+    body_index: int
+    geometry_ids: frozenset
+    p_BC: np.ndarray
+    n_B: np.ndarray
+
+
+@dataclass(frozen=True)
+class NoiseModel:
+    """Seeded sensor noise: fingertip location sigma (m) and normal sigma (rad), contact thresholds (N)."""
+
+    location_sigma: float = 0.0
+    normal_sigma: float = 0.0
+    fingertip_threshold: float = 0.3
+    pad_threshold: float = 0.3
+    seed: int = 0
+    period: float = 0.004
+
+
+def perturb_direction(n: np.ndarray, sigma: float, rng: np.random.Generator) -> np.ndarray:
+    """Tilt unit vector ``n`` by a Gaussian angle (std ``sigma``) about a uniformly random perpendicular axis."""
+    if sigma <= 0:
+        return n
+    helper = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    u = np.cross(n, helper)
+    u /= np.linalg.norm(u)
+    v = np.cross(n, u)
+    phi = rng.uniform(0.0, 2.0 * np.pi)
+    axis = np.cos(phi) * u + np.sin(phi) * v
+    angle = rng.normal(0.0, sigma)
+    # Rodrigues' rotation of n about axis (axis is perpendicular to n).
+    return np.cos(angle) * n + np.sin(angle) * np.cross(axis, n)
+
+
+def _collect_wrenches(contact_results: ContactResults, geometry_to_site: dict):
+    """Per sensor: the list of (p_WC, f_W) forces the world applies to that sensor's geometry."""
+    forces: dict[str, list] = {}
+    for i in range(contact_results.num_point_pair_contacts()):
+        info = contact_results.point_pair_contact_info(i)
+        pair = info.point_pair()
+        f_on_B = np.asarray(info.contact_force())
+        p_WC = np.asarray(info.contact_point())
+        for geometry_id, sign in ((pair.id_A, -1.0), (pair.id_B, 1.0)):
+            site = geometry_to_site.get(geometry_id)
+            if site is not None:
+                forces.setdefault(site.name, []).append((p_WC, sign * f_on_B))
+    for i in range(contact_results.num_hydroelastic_contacts()):
+        info = contact_results.hydroelastic_contact_info(i)
+        surface = info.contact_surface()
+        f_on_M = np.asarray(info.F_Ac_W().translational())
+        p_WC = np.asarray(surface.centroid())
+        for geometry_id, sign in ((surface.id_M(), 1.0), (surface.id_N(), -1.0)):
+            site = geometry_to_site.get(geometry_id)
+            if site is not None:
+                forces.setdefault(site.name, []).append((p_WC, sign * f_on_M))
+    return forces
+
+
+def read_sensors(sites: list[SensorSite], forces: dict, X_WB_of, noise: NoiseModel, time: float) -> TactileFrame:
+    """The :class:`TactileFrame` for per-sensor contact forces ``forces`` (see :func:`_collect_wrenches`).
+
+    ``X_WB_of(body_index)`` returns the 4x4 pose of a body in world (for pad centres and normals).
+    """
+    tick = int(round(time / noise.period))
+    rng = np.random.default_rng((noise.seed, tick))
+    contacts = []
+    for site in sites:
+        site_forces = forces.get(site.name)
+        if not site_forces:
+            continue
+        f_net = np.sum([f for _, f in site_forces], axis=0)
+        magnitude = float(np.linalg.norm(f_net))
+        if site.kind == FINGERTIP_FT:
+            if magnitude <= noise.fingertip_threshold:
+                continue
+            weights = np.array([np.linalg.norm(f) for _, f in site_forces])
+            p_WC = np.sum([w * p for w, (p, _) in zip(weights, site_forces)], axis=0) / weights.sum()
+            n_W = f_net / magnitude
+            p_WC = p_WC + rng.normal(0.0, noise.location_sigma, 3) if noise.location_sigma > 0 else p_WC
+            n_W = perturb_direction(n_W, noise.normal_sigma, rng)
+            contacts.append(Contact(sensor=site.name, kind=FINGERTIP_FT, p_W=p_WC, n_W=n_W, force=magnitude))
+        else:
+            if magnitude <= noise.pad_threshold:
+                continue
+            X_WB = X_WB_of(site.body_index)
+            p_WC = X_WB[:3, :3] @ site.p_BC + X_WB[:3, 3]
+            n_W = -(X_WB[:3, :3] @ site.n_B)
+            contacts.append(Contact(sensor=site.name, kind=PAD, p_W=p_WC, n_W=n_W))
+    finger_of = {site.name: site.finger for site in sites}
+    return TactileFrame(time=time, contacts=tuple(contacts), finger_of=finger_of)
+
+
+class TactileSensorSystem(LeafSystem):
+    """ContactResults + body poses in, a :class:`TactileFrame` out.
+
+    Input ports: ``contact_results`` (ContactResults), ``body_poses`` (list of RigidTransform, the plant's
+    ``body_poses`` output). Output port: ``tactile`` (TactileFrame).
+    """
+
+    def __init__(self, sites: list[SensorSite], noise: NoiseModel):
+        super().__init__()
+        self._sites = list(sites)
+        self._noise = noise
+        self._geometry_to_site = {g: s for s in self._sites for g in s.geometry_ids}
+        self._contact_port = self.DeclareAbstractInputPort("contact_results", AbstractValue.Make(ContactResults()))
+        self._poses_port = self.DeclareAbstractInputPort("body_poses", Value[List[RigidTransform]]())
+        empty = TactileFrame(time=0.0, contacts=(), finger_of={s.name: s.finger for s in self._sites})
+        self.DeclareAbstractOutputPort("tactile", lambda: AbstractValue.Make(empty), self._calc_tactile)
+
+    @property
+    def sites(self) -> list[SensorSite]:
+        return self._sites
+
+    def _calc_tactile(self, context, output):
+        contact_results = self._contact_port.Eval(context)
+        forces = _collect_wrenches(contact_results, self._geometry_to_site)
+        if not forces:
+            frame = TactileFrame(time=context.get_time(), contacts=(),
+                                 finger_of={s.name: s.finger for s in self._sites})
+        else:
+            body_poses = self._poses_port.Eval(context)
+            frame = read_sensors(self._sites, forces, lambda index: body_poses[index].GetAsMatrix4(),
+                                 self._noise, context.get_time())
+        output.set_value(frame)
