@@ -421,7 +421,8 @@ def _wam_primitives() -> list[Primitive]:
     flange_t = 0.017
     spec = [  # (link index, name, shape, size, X_BG at q = 0)
         (0, "unsensed_wam_base", "box", (0.36, 0.28, 0.16), zc(0.08)),
-        (1, "unsensed_wam_shoulder", "box", (0.28, 0.35, 0.20), zc(0.26)),
+        # Shoulder housing below the J2 axis; kept under z = 0.29 so the hand clears it at home.
+        (1, "unsensed_wam_shoulder", "box", (0.28, 0.35, 0.13), zc(0.225)),
         (2, "unsensed_wam_shoulder_pitch", "cylinder", (0.07, 0.20), zc(h) @ ry),
         (3, "unsensed_wam_upper_arm", "cylinder", (0.0445, 0.59), zc(h + 0.295)),
         (3, "unsensed_wam_elbow", "box", (0.14, 0.13, 0.09), transform(p=(0.045, 0, elbow_z))),
@@ -520,21 +521,28 @@ def unsensed_geometries() -> list[tuple[str, str, str]]:
 
 # --------------------------------------------------------------------------------------------
 # Recommended PD gains for Drake's PD-controlled actuators (discrete SAP plant, dt = 2 ms,
-# gravity off for the robot). Keys are joint names, values (kp, kd). See tests.
+# gravity off for the robot instances). Keys are joint names, values (kp, kd) in SI units
+# (N m/rad, N m s/rad; N/m, N s/m for the gantry's prismatic joints). Measured step responses
+# (see tests/test_robot_models.py): all overdamped (no overshoot > 0.5 %),
+#  * hand: open -> fully closed (inner 2.44, tip 0.81) reaches 95 % in ~0.6 s; the response
+#    is first order with tau = kd/kp = 0.2 s (finger inertia is tiny), so a step command
+#    gives peak speeds ~12 rad/s: ramp the targets to respect HAND_VELOCITY_LIMIT;
+#  * WAM (from home, 0.5 rad steps): 95 % in 0.2-0.6 s;
+#  * gantry carrying the hand (0.1 m / 0.5 rad steps): 95 % in ~0.3 s.
 # --------------------------------------------------------------------------------------------
 
 HAND_PD_GAINS: dict[str, tuple[float, float]] = {
-    **{f"f{i}_spread": (2.0, 0.05) for i in (1, 2)},
-    **{f"f{i}_inner": (2.0, 0.05) for i in FINGERS},
-    **{f"f{i}_tip": (1.0, 0.02) for i in FINGERS},
+    **{f"f{i}_spread": (10.0, 2.0) for i in (1, 2)},
+    **{f"f{i}_inner": (10.0, 2.0) for i in FINGERS},
+    **{f"f{i}_tip": (5.0, 1.0) for i in FINGERS},
 }
 WAM_PD_GAINS: dict[str, tuple[float, float]] = {
     n: g for n, g in zip(WAM_JOINT_NAMES, [(400.0, 80.0), (400.0, 80.0), (200.0, 30.0),
                                           (200.0, 30.0), (30.0, 2.0), (30.0, 2.0), (10.0, 0.5)])
 }
 GANTRY_PD_GAINS: dict[str, tuple[float, float]] = {
-    **{f"gantry_{a}": (2000.0, 120.0) for a in "xyz"},
-    **{f"gantry_{a}": (50.0, 1.0) for a in ("yaw", "pitch", "roll")},
+    **{f"gantry_{a}": (2000.0, 200.0) for a in "xyz"},
+    **{f"gantry_{a}": (20.0, 2.0) for a in ("yaw", "pitch", "roll")},
 }
 
 # --------------------------------------------------------------------------------------------
