@@ -1,0 +1,1 @@
+"""Applications: the command line's commands, each a small module."""

@@ -1,0 +1,118 @@
+"""``wrt-drake simulate``: execute the object's goal WRT once on the simulated station and report."""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from wrt_drake import poses
+from wrt_drake.scenario import PlanarPose, Scenario
+
+
+def apply_overrides(scenario: Scenario, args) -> Scenario:
+    """Command-line options win over the scenario file."""
+    changes = {}
+    if getattr(args, "object", None):
+        changes.update(object=args.object, object_file=None)
+    if getattr(args, "object_file", None):
+        changes.update(object_file=Path(args.object_file).resolve())
+    if getattr(args, "robot", None):
+        changes["robot"] = args.robot
+    if getattr(args, "seed", None) is not None:
+        changes["seed"] = args.seed
+    if getattr(args, "offset", None) is not None:
+        dx, dy, dtheta_deg = args.offset
+        nominal = scenario.nominal_pose.as_vector()
+        true = nominal + np.array([dx, dy, np.deg2rad(dtheta_deg)])
+        changes["true_pose"] = PlanarPose.from_vector(true)
+    return scenario.with_changes(**changes)
+
+
+def run_summary(scenario: Scenario, run, wall_time_s: float) -> dict:
+    """The JSON summary of one simulated goal-WRT execution."""
+    observation = run.observation
+    contacts = {}
+    if observation is not None:
+        for aspect in observation.aspects:
+            for contact in aspect.contacts:
+                contacts[contact.sensor] = contact.to_dict() | {"aspect": aspect.name}
+    true_pose = scenario.true_planar_pose()
+    return {
+        "success": bool(run.success),
+        "status": run.status,
+        "message": run.message,
+        "robot": scenario.robot,
+        "object": scenario.object if scenario.object_file is None else str(scenario.object_file),
+        "actions": 1,
+        "in_goal_region": bool(run.in_goal_region),
+        "lifted": bool(run.lifted),
+        "grasp_error": None if run.grasp_error is None else run.grasp_error.to_dict(),
+        "contacts": contacts,
+        "nominal_pose": {"x_m": scenario.nominal_pose.x_m, "y_m": scenario.nominal_pose.y_m,
+                         "theta_deg": scenario.nominal_pose.theta_deg},
+        "true_pose": {"x_m": float(true_pose[0]), "y_m": float(true_pose[1]),
+                      "theta_deg": float(np.rad2deg(true_pose[2]))},
+        "final_object_pose": dict(zip(("x_m", "y_m", "theta_deg"),
+                                      map(float, poses.planar_pose_from_matrix(run.X_WO_after) * [1, 1, 180 / np.pi]))),
+        "seed": scenario.seed,
+        "sim_time_s": run.sim_time_s,
+        "wall_time_s": wall_time_s,
+    }
+
+
+def print_human(summary: dict, out=sys.stdout):
+    verdict = "SUCCESS" if summary["success"] else "FAILURE"
+    tp = summary["true_pose"]
+    print(f"{verdict}: goal WRT on the {summary['object']} with the {summary['robot']} robot "
+          f"(true pose x={tp['x_m']:+.3f} m, y={tp['y_m']:+.3f} m, theta={tp['theta_deg']:+.1f} deg)", file=out)
+    if summary["message"]:
+        print(f"  {summary['message']}", file=out)
+    error = summary["grasp_error"]
+    if error:
+        print(f"  grasp error: dx={error['dx'] * 100:+.1f} cm, dy={error['dy'] * 100:+.1f} cm, "
+              f"dtheta={np.rad2deg(error['dtheta']):+.1f} deg; in goal region: {summary['in_goal_region']}; "
+              f"held when lifted: {summary['lifted']}", file=out)
+    if summary["contacts"]:
+        print("  contacts felt:", file=out)
+        for sensor, contact in summary["contacts"].items():
+            force = "" if contact["force"] is None else f", {contact['force']:.1f} N"
+            p = ", ".join(f"{v:+.3f}" for v in contact["p_W"])
+            print(f"    {sensor:<12} ({contact['aspect']} motion) at [{p}] m{force}", file=out)
+    else:
+        print("  no contacts felt", file=out)
+    print(f"  {summary['sim_time_s']:.2f} s simulated in {summary['wall_time_s']:.2f} s wall time", file=out)
+
+
+def main(args) -> int:
+    from wrt_drake.systems.episode import StationRunner
+    from wrt_drake.task.library import goal_wrt
+
+    from wrt_drake.app.common import load_cli_scenario
+    scenario = apply_overrides(load_cli_scenario(args.scenario), args)
+    meshcat = None
+    if args.meshcat or args.html:
+        from wrt_drake.app.meshcat_output import start_meshcat
+        meshcat = start_meshcat()
+        if args.meshcat:
+            print(f"Meshcat: {meshcat.web_url()}", file=sys.stderr)
+    start = time.perf_counter()
+    runner = StationRunner(scenario, meshcat=meshcat)
+    if runner.visualizer is not None and args.html:
+        runner.visualizer.StartRecording()
+    run = runner.execute(goal_wrt(runner.station.object_spec), runner.station.X_WO_nominal, lift=True)
+    wall = time.perf_counter() - start
+    summary = run_summary(scenario, run, wall)
+    if args.html:
+        from wrt_drake.app.meshcat_output import save_replay
+        summary["html"] = str(save_replay(meshcat, runner.visualizer, Path(args.html)))
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        print_human(summary)
+        if args.html:
+            print(f"  replay saved to {summary['html']}")
+    return 0 if summary["success"] else 1

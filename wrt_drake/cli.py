@@ -1,0 +1,80 @@
+"""wrt-drake: a robot hand that feels its way to a reliable grasp.
+
+Task-driven tactile exploration (Hsiao, Kaelbling, Lozano-Perez) on Drake: a Barrett WAM + BarrettHand
+grasps an object whose planar pose (x, y, theta) on a table is uncertain, by executing world relative
+trajectories (WRTs) and feeling the contacts.
+
+Examples:
+  wrt-drake objects                                  list the bundled objects
+  wrt-drake simulate                                 goal grasp of the can, floating hand, at the true pose
+  wrt-drake simulate --object power_drill --robot wam --offset 0.03 0 0
+  wrt-drake simulate --object-file my_mug.yaml --json
+  wrt-drake simulate --object box --html replay.html    save a Meshcat replay to open in a browser
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from wrt_drake.typed_yaml import ConfigError
+
+
+def _add_scenario_options(parser: argparse.ArgumentParser):
+    parser.add_argument("--scenario", metavar="FILE",
+                        help="scenario YAML (a path, or a file name in diagrams/; default diagrams/floating_can.yaml)")
+    which = parser.add_mutually_exclusive_group()
+    which.add_argument("--object", metavar="NAME", help="a bundled object (see `wrt-drake objects`)")
+    which.add_argument("--object-file", metavar="FILE", help="your own object YAML (primitives or an OBJ/STL mesh)")
+    parser.add_argument("--robot", choices=("wam", "floating"),
+                        help="the WAM arm with the hand, or the hand alone on six gantry joints (faster)")
+    parser.add_argument("--seed", type=int, help="seed for every random draw (sensor noise, sampled poses)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="wrt-drake", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    objects = commands.add_parser("objects", help="list the bundled objects and their goal grasps")
+    objects.add_argument("--json", action="store_true", help="print JSON instead of a table")
+
+    simulate = commands.add_parser(
+        "simulate", help="execute the object's goal WRT once in simulation and report what the hand felt",
+        description="Execute the object's goal WRT once, instantiated at the nominal pose, while the object "
+                    "really sits at the nominal pose plus --offset. Prints whether the grasp succeeded (inside "
+                    "the goal region and held when lifted) and every contact the sensors reported. "
+                    "Exit status 0 on success, 1 on a failed grasp, 2 on bad input.")
+    _add_scenario_options(simulate)
+    simulate.add_argument("--offset", nargs=3, type=float, metavar=("DX_M", "DY_M", "DTHETA_DEG"),
+                          help="true pose minus nominal pose: metres, metres, degrees (default 0 0 0)")
+    simulate.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    simulate.add_argument("--meshcat", action="store_true", help="serve the simulation live in Meshcat (localhost)")
+    simulate.add_argument("--html", metavar="FILE", help="save a self-contained Meshcat replay of the episode")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 2
+    from wrt_drake.objects.geometry import BrokenMeshError
+    from wrt_drake.objects.spec import ObjectSpecError, UnknownObjectError
+    try:
+        if args.command == "objects":
+            from wrt_drake.app import objects_cmd
+            return objects_cmd.main(args)
+        if args.command == "simulate":
+            from wrt_drake.app import simulate
+            return simulate.main(args)
+    except (ConfigError, ObjectSpecError, UnknownObjectError, BrokenMeshError, FileNotFoundError) as error:
+        print(f"wrt-drake {args.command}: error: {error}", file=sys.stderr)
+        return 2
+    parser.error(f"unknown command {args.command}")
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
