@@ -459,3 +459,56 @@ def test_arm_and_hand_do_not_touch_at_home_and_zero():
         query = sg.get_query_output_port().Eval(sg.GetMyContextFromRoot(ctx))
         pairs = query.ComputeSignedDistancePairwiseClosestPoints(0.05)
         assert pairs and min(p.distance for p in pairs) > 0.0
+
+
+def test_collision_geometry_has_friction_and_rigid_hydroelastic(arm_and_hand):
+    from pydrake.geometry import Role
+
+    plant, sg, wam, hand = arm_and_hand
+    insp = sg.model_inspector()
+    for inst, mu in ((hand, B.HAND_FRICTION), (wam, B.ARM_FRICTION)):
+        for b in plant.GetBodyIndices(inst):
+            for g in plant.GetCollisionGeometriesForBody(plant.get_body(b)):
+                props = insp.GetProperties(g, Role.kProximity)
+                f = props.GetProperty("material", "coulomb_friction")
+                assert (f.static_friction(), f.dynamic_friction()) == (mu, mu)
+                # (The compliance type's value class is not bound in pydrake; check presence.)
+                assert props.HasProperty("hydroelastic", "compliance_type")
+                assert props.GetProperty("hydroelastic", "resolution_hint") == \
+                    B.HYDRO_RESOLUTION_HINT
+                assert not props.HasProperty("hydroelastic", "hydroelastic_modulus")  # rigid
+
+
+def test_hydroelastic_contact_on_palm_pad():
+    """A compliant box dropped onto the palm (H == world, gravity on for the box only) makes
+    hydroelastic contact with the palm pad geometry, identified by sensor_geometry_map."""
+    from pydrake.geometry import AddCompliantHydroelasticProperties, Box, ProximityProperties
+    from pydrake.multibody.plant import CoulombFriction
+    from pydrake.multibody.tree import SpatialInertia
+
+    builder = DiagramBuilder()
+    plant, sg = AddMultibodyPlant(MultibodyPlantConfig(
+        time_step=0.002, discrete_contact_approximation="sap",
+        contact_model="hydroelastic_with_fallback"), builder)
+    hand = H.add_bhand(plant)
+    H.weld_hand(plant, hand, plant.world_frame())
+    plant.set_gravity_enabled(hand, False)
+    box = plant.AddRigidBody("box", plant.AddModelInstance("box"), SpatialInertia.SolidBoxWithMass(0.2, 0.04, 0.04, 0.04))
+    props = ProximityProperties()
+    AddCompliantHydroelasticProperties(0.01, 1e6, props)
+    props.AddProperty("material", "coulomb_friction", CoulombFriction(0.8, 0.8))
+    plant.RegisterCollisionGeometry(box, RigidTransform(), Box(0.04, 0.04, 0.04), "box", props)
+    plant.Finalize()
+    sim = Simulator(builder.Build())
+    pctx = plant.GetMyMutableContextFromRoot(sim.get_mutable_context())
+    plant.SetFreeBodyPose(pctx, box, RigidTransform([0.0, 0.0, B.PALM_SURFACE_Z + 0.021]))
+    sim.AdvanceTo(0.3)
+    results = plant.get_contact_results_output_port().Eval(pctx)
+    m = H.sensor_geometry_map(plant, sg, hand)
+    touched = set()
+    for i in range(results.num_hydroelastic_contacts()):
+        s = results.hydroelastic_contact_info(i).contact_surface()
+        touched |= {m[g].name for g in (s.id_M(), s.id_N()) if g in m}
+    assert touched == {"palm_pad"}
+    assert plant.EvalBodyPoseInWorld(pctx, box).translation()[2] == pytest.approx(
+        B.PALM_SURFACE_Z + 0.02, abs=0.003)  # resting on the pad

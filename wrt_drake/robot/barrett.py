@@ -358,6 +358,12 @@ def mass_properties(prims, mass: float) -> tuple[np.ndarray, np.ndarray]:
     return com, I
 
 
+#: Coulomb friction (static = dynamic) of the hand (rubber-covered links) and of the arm.
+HAND_FRICTION = 0.8
+ARM_FRICTION = 0.5
+#: Edge-length hint (m) for Drake's rigid hydroelastic meshes of cylinders and capsules.
+HYDRO_RESOLUTION_HINT = 0.005
+
 HAND_COLOR = (0.25, 0.25, 0.28, 1.0)
 PAD_COLOR = (0.9, 0.55, 0.1, 1.0)
 FT_COLOR = (0.2, 0.5, 0.9, 1.0)

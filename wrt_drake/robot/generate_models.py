@@ -53,20 +53,29 @@ def _inertial(mass: float, com, I: np.ndarray) -> str:
     )
 
 
+def _proximity(mu: float) -> str:
+    """Drake contact properties: rigid hydroelastic primitive + Coulomb friction mu."""
+    return ("      <drake:proximity_properties><drake:rigid_hydroelastic/><drake:mesh_resolution_hint>"
+            f"{_f(B.HYDRO_RESOLUTION_HINT)}</drake:mesh_resolution_hint>"
+            f"<drake:mu_dynamic>{_f(mu)}</drake:mu_dynamic><drake:mu_static>{_f(mu)}"
+            "</drake:mu_static></drake:proximity_properties>\n")
+
+
 def _link(name: str, X_PL: np.ndarray, relative_to: str, mass: float, prims,
-          extra: str = "") -> str:
-    """A <link> at X_PL (relative to frame ``relative_to``) with mass spread over ``prims``."""
+          mu: float = B.HAND_FRICTION) -> str:
+    """A <link> at X_PL (relative to frame ``relative_to``) with mass spread over ``prims``,
+    each a collision (friction ``mu``) plus a visual."""
     com, I = B.mass_properties(prims, mass)
     out = [f'  <link name="{name}">\n    {_pose(X_PL, relative_to)}\n', _inertial(mass, com, I)]
     for p in prims:
         out.append(
             f'    <collision name="{p.name}">\n      {_pose(p.X_BG)}\n'
-            f"      <geometry>{_geometry(p)}</geometry>\n    </collision>\n"
+            f"      <geometry>{_geometry(p)}</geometry>\n{_proximity(mu)}    </collision>\n"
             f'    <visual name="{p.name}_visual">\n      {_pose(p.X_BG)}\n'
             f"      <geometry>{_geometry(p)}</geometry>\n"
             f"      <material><diffuse>{_vec(p.color)}</diffuse></material>\n    </visual>\n"
         )
-    return "".join(out) + extra + "  </link>\n"
+    return "".join(out) + "  </link>\n"
 
 
 def _tiny_link(name: str, mass: float, size: float = 0.02) -> str:
@@ -170,12 +179,14 @@ def wam_sdf() -> str:
         prims.setdefault(p.body, []).append(p)
     names = B.WAM_LINK_NAMES
     # X_{i-1,i} at q = 0 (relative to the parent link's body frame); link 1's parent is the base.
-    body = [_link(names[0], np.eye(4), None, B.WAM_LINK_MASSES[0], prims[names[0]])]
+    body = [_link(names[0], np.eye(4), None, B.WAM_LINK_MASSES[0], prims[names[0]],
+                  B.ARM_FRICTION)]
     joints = []
     for i, row in enumerate(B.WAM_DH, start=1):
         X_P_prev = B.X_B0 if i == 1 else np.eye(4)  # frame i-1 in the parent body frame
         X_PC = X_P_prev @ row.transform(0.0)
-        body.append(_link(names[i], X_PC, names[i - 1], B.WAM_LINK_MASSES[i], prims[names[i]]))
+        body.append(_link(names[i], X_PC, names[i - 1], B.WAM_LINK_MASSES[i], prims[names[i]],
+                          B.ARM_FRICTION))
         # Joint frame J = DH frame i-1, expressed relative to the child: X_CJ = X_PC^-1 X_P,prev.
         joints.append(_joint(B.WAM_JOINT_NAMES[i - 1], "revolute", names[i - 1], names[i],
                              (0, 0, 1), B.WAM_LOWER_LIMITS[i - 1], B.WAM_UPPER_LIMITS[i - 1],
