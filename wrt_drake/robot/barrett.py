@@ -281,9 +281,9 @@ X_IT = transform(p=(INNER_LINK_LENGTH, 0.0, 0.0))
 #: Unit direction of the fingertip centreline and its palm-side normal, in T.
 TIP_DIR_T = np.array([math.cos(FINGERTIP_BEND), math.sin(FINGERTIP_BEND), 0.0])
 TIP_NORMAL_T = np.array([-math.sin(FINGERTIP_BEND), math.cos(FINGERTIP_BEND), 0.0])
-#: X_TE: the fingertip end frame ``f{i}_tip_frame`` (x along the centreline, y palm-side).
+#: X_T,tip: frame ``f{i}_tip_frame`` at the fingertip end (x along the centreline, y palm-side).
 X_T_TIP = transform(rot_z(FINGERTIP_BEND), FINGERTIP_LENGTH * TIP_DIR_T)
-#: X_TS: the 6-axis F/T sensor site ``f{i}_ft_sensor`` at the fingertip joint (same axes).
+#: X_T,ft: the 6-axis F/T sensor site ``f{i}_ft_sensor`` on the J3 axis (axes as the tip frame).
 X_T_FT = transform(rot_z(FINGERTIP_BEND))
 
 
