@@ -18,6 +18,7 @@ This module does not import pydrake.
 
 from __future__ import annotations
 
+import io
 import json
 import os
 from dataclasses import dataclass
@@ -108,11 +109,28 @@ class ObjectGeometry:
 # User meshes.
 
 
+def _file_bytes(path: Path) -> bytes:
+    try:
+        return Path(path).read_bytes()
+    except OSError as err:
+        raise BrokenMeshError(f"{path}: cannot be read ({err.strerror or err})") from err
+
+
 def load_user_mesh(path: Path, scale=(1.0, 1.0, 1.0)) -> trimesh.Trimesh:
     """Read an OBJ/STL file, scale it and check that it bounds a solid; raise BrokenMeshError if not."""
     path = Path(path)
+    data = _file_bytes(path)
+    kind = path.suffix.lower().lstrip(".")
+    binary_stl = kind == "stl" and len(data) >= 84 and \
+        len(data) == 84 + 50 * int.from_bytes(data[80:84], "little")
+    if not binary_stl:
+        try:
+            data.decode("utf-8")
+        except UnicodeDecodeError:
+            raise BrokenMeshError(f"{path}: cannot be read: not a text {kind.upper()} file "
+                                  "(binary garbage, or a binary STL of the wrong size)") from None
     try:
-        mesh = trimesh.load(path, force="mesh", process=False)
+        mesh = trimesh.load(io.BytesIO(data), file_type=kind, force="mesh", process=False)
     except Exception as err:  # trimesh raises many kinds of errors for garbage input
         raise BrokenMeshError(f"{path}: cannot be read as a mesh ({type(err).__name__}: {err})") from err
     if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0 or len(mesh.vertices) == 0:
@@ -177,7 +195,7 @@ def convex_parts(path: Path, scale=(1.0, 1.0, 1.0), params: dict | None = None) 
     splits it. Results are cached under ``convex/`` keyed by the file's bytes, the scale and ``params``.
     """
     params = dict(COACD_PARAMS if params is None else params)
-    key = cache_key("convex-parts-v1", Path(path).read_bytes(), list(map(float, scale)), params,
+    key = cache_key("convex-parts-v1", _file_bytes(path), list(map(float, scale)), params,
                     CONVEX_VOLUME_SLACK)
     cached = _read_parts("convex", key)
     if cached is not None:
@@ -197,7 +215,7 @@ def convex_parts(path: Path, scale=(1.0, 1.0, 1.0), params: dict | None = None) 
 
 def visual_mesh_file(path: Path, scale=(1.0, 1.0, 1.0)) -> Path:
     """The scaled mesh at ``path`` as a cached OBJ file (Drake renders OBJ; the source may be STL)."""
-    key = cache_key("visual-mesh-v1", Path(path).read_bytes(), list(map(float, scale)))
+    key = cache_key("visual-mesh-v1", _file_bytes(path), list(map(float, scale)))
     cached = _read_parts("visual", key)
     if cached is not None:
         return cached[0]
@@ -266,6 +284,7 @@ def build_geometry(spec: ObjectSpec) -> ObjectGeometry:
                    for s in v]
     volume = float(union.volume)
     inertia = np.asarray(union.moment_inertia) * (spec.mass_kg / float(union.mass))
+    inertia[np.abs(inertia) < 1e-9 * np.abs(inertia).max()] = 0.0  # round-off in symmetric objects
     return ObjectGeometry(spec=spec, mesh=union, X_O_authored=X, collision=tuple(collision),
                           visual=tuple(visual), mass_kg=spec.mass_kg, volume=volume,
                           center_of_mass=np.asarray(union.center_mass, dtype=float),

@@ -21,7 +21,8 @@ HUNT_CROSSLEY_DISSIPATION_S_PER_M = 3.0
 
 
 def _num(x: float) -> str:
-    return f"{float(x):.9g}"
+    x = float(x)
+    return "0" if abs(x) < 1e-12 else f"{x:.9g}"
 
 
 def _pose(X: np.ndarray) -> str:
