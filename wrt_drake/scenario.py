@@ -103,7 +103,7 @@ class Scenario:
     plant: PlantConfig = field(default_factory=PlantConfig)
     sensors: SensorConfig = field(default_factory=SensorConfig)
     execution: ExecutionConfig = field(default_factory=ExecutionConfig)
-    wam_base: tuple[float, float, float] = (-0.60, 0.0, 0.0)
+    wam_base: tuple[float, float, float] = (-0.75, 0.0, 0.0)
     hardware: bool = False
     lcm_url: str = "memq://"
     source: str = field(default="<defaults>", init=False, compare=False)

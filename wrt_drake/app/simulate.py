@@ -103,7 +103,7 @@ def main(args) -> int:
     runner = StationRunner(scenario, meshcat=meshcat)
     if runner.visualizer is not None and args.html:
         runner.visualizer.StartRecording()
-    run = runner.execute(goal_wrt(runner.station.object_spec), runner.station.X_WO_nominal, lift=True)
+    run = runner.execute(runner.station.goal_wrt(), runner.station.X_WO_nominal, lift=True)
     wall = time.perf_counter() - start
     summary = run_summary(scenario, run, wall)
     if args.html:

@@ -136,6 +136,6 @@ def execute_wrt(scenario: Scenario, wrt: WorldRelativeTrajectory | None = None,
                 X_WO_assumed: np.ndarray | None = None, lift: bool = True, meshcat=None) -> WrtRun:
     """One WRT (default: the object's goal WRT) at the assumed pose (default: the nominal pose)."""
     runner = StationRunner(scenario, meshcat=meshcat)
-    wrt = wrt or goal_wrt(runner.station.object_spec)
+    wrt = wrt or runner.station.goal_wrt()
     X_WO = runner.station.X_WO_nominal if X_WO_assumed is None else X_WO_assumed
     return runner.execute(wrt, X_WO, lift=lift)

@@ -88,31 +88,68 @@ class ArmKinematics:
     def solve(self, X_WH: np.ndarray, q_seed: np.ndarray) -> np.ndarray | None:  # pragma: no cover
         raise NotImplementedError
 
+    def solve_anywhere(self, X_WH: np.ndarray, q_near: np.ndarray, attempts: int = 12) -> np.ndarray | None:
+        """IK from several seeds (``q_near`` first, then seeded-random ones); the solution nearest ``q_near``.
+
+        Used where the arm may move freely in joint space (the transit to a WRT's first waypoint), so the
+        local solver's basin of attraction does not decide reachability.
+        """
+        rng = np.random.default_rng(0)
+        finite_lower = np.maximum(self.q_lower, -np.pi)
+        finite_upper = np.minimum(self.q_upper, np.pi)
+        seeds = [np.asarray(q_near, dtype=float), self.q_start]
+        seeds += [rng.uniform(finite_lower, finite_upper) for _ in range(attempts)]
+        best = None
+        for seed in seeds:
+            q = self.solve(X_WH, seed)
+            if q is not None and self.within_limits(q):
+                if best is None or np.linalg.norm(q - q_near) < np.linalg.norm(best - q_near):
+                    best = q
+                if seed is seeds[0] or seed is seeds[1]:
+                    break
+        return best
+
     def within_limits(self, q: np.ndarray, tolerance: float = 1e-6) -> bool:
         return bool(np.all(q >= self.q_lower - tolerance) and np.all(q <= self.q_upper + tolerance))
 
     def plan(self, X_WH_waypoints: np.ndarray, q_from: np.ndarray, max_joint_jump: float = 0.35,
-             names: list[str] | None = None) -> np.ndarray:
-        """Dense joint path from ``q_from`` through the hand waypoints (straight Cartesian segments).
+             names: list[str] | None = None, cartesian_transit: bool = False) -> np.ndarray:
+        """Dense joint path from ``q_from`` through the hand waypoints.
 
-        The path starts at ``q_from`` (whose hand pose is prepended as the first waypoint). Raises
-        :class:`Unreachable` if a sample has no IK solution within joint limits, or if consecutive samples
-        jump by more than ``max_joint_jump`` rad (an IK branch switch the real arm could not follow).
+        The waypoint-to-waypoint segments are straight Cartesian lines (the WRT's guarded approach must
+        sweep exactly the space the estimator assumes). The transit from ``q_from`` to the first waypoint is
+        a straight line in joint space unless ``cartesian_transit``. Raises :class:`Unreachable` if a sample
+        has no IK solution within joint limits, or if consecutive samples jump by more than
+        ``max_joint_jump`` rad (an IK branch switch the real arm could not follow).
         """
-        X_start = self.hand_pose(q_from)
-        waypoints = np.concatenate([X_start[None], np.asarray(X_WH_waypoints)])
-        samples, towards = densify_cartesian(waypoints)
-        path = [np.asarray(q_from, dtype=float)]
-        for X_WH, target in zip(samples[1:], towards[1:]):
-            q = self.solve(X_WH, path[-1])
-            label = names[target - 1] if names else f"waypoint {target - 1}"
-            if q is None or not self.within_limits(q):
-                raise Unreachable(f"{label} is out of reach: no joint solution for hand position "
-                                  f"{np.round(X_WH[:3, 3], 3).tolist()} within the joint limits")
-            if np.max(np.abs(q - path[-1])) > max_joint_jump:
-                raise Unreachable(f"{label}: the arm would have to jump between IK branches "
-                                  f"({np.max(np.abs(q - path[-1])):.2f} rad in one step)")
-            path.append(q)
+        X_WH_waypoints = np.asarray(X_WH_waypoints)
+        label = (lambda k: names[k]) if names else (lambda k: f"waypoint {k}")
+        q_from = np.asarray(q_from, dtype=float)
+        if cartesian_transit:
+            waypoints = np.concatenate([self.hand_pose(q_from)[None], X_WH_waypoints])
+            first_index = 0
+            path = [q_from]
+        else:
+            q_first = self.solve_anywhere(X_WH_waypoints[0], q_from)
+            if q_first is None or not self.within_limits(q_first):
+                raise Unreachable(f"{label(0)} is out of reach: no joint solution for hand position "
+                                  f"{np.round(X_WH_waypoints[0][:3, 3], 3).tolist()} within the joint limits")
+            steps = max(1, int(np.ceil(np.max(np.abs(q_first - q_from)) / 0.05)))
+            path = [q_from + (q_first - q_from) * k / steps for k in range(steps + 1)]
+            waypoints = X_WH_waypoints
+            first_index = 1
+        if len(waypoints) > 1:
+            samples, towards = densify_cartesian(waypoints)
+            for X_WH, target in zip(samples[1:], towards[1:]):
+                q = self.solve(X_WH, path[-1])
+                k = target - 1 + first_index
+                if q is None or not self.within_limits(q):
+                    raise Unreachable(f"{label(k)} is out of reach: no joint solution for hand position "
+                                      f"{np.round(X_WH[:3, 3], 3).tolist()} within the joint limits")
+                if np.max(np.abs(q - path[-1])) > max_joint_jump:
+                    raise Unreachable(f"{label(k)}: the arm would have to jump between IK branches "
+                                      f"({np.max(np.abs(q - path[-1])):.2f} rad in one step)")
+                path.append(q)
         return np.stack(path)
 
 

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.common.value import AbstractValue, List, Value
-from pydrake.geometry import Box, Rgba, SceneGraph
+from pydrake.geometry import Box, CollisionFilterDeclaration, GeometrySet, SceneGraph
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import (AddMultibodyPlant, CoulombFriction, MultibodyPlant,
@@ -44,8 +44,8 @@ from wrt_drake.scenario import Scenario
 from wrt_drake.systems.kinematics import X_EH_GANTRY, ArmKinematics, GantryKinematics
 from wrt_drake.systems.tactile import NoiseModel, SensorSite, TactileSensorSystem
 
-TABLE_SIZE = (1.6, 1.2, 0.05)
-TABLE_CENTRE_XY = (-0.1, 0.0)
+TABLE_SIZE = (1.2, 1.2, 0.05)
+TABLE_CENTRE_XY = (0.05, 0.0)
 START_HEIGHT = 0.40
 
 
@@ -76,6 +76,11 @@ class Station:
         targets = self.hand_targets.targets_for(np.asarray(hand_command, dtype=float))
         self.hand_interpolator.set_initial_position(
             self.diagram.GetMutableSubsystemContext(self.hand_interpolator, station_context), targets)
+
+    def goal_wrt(self):
+        """The object's goal WRT ``tau*``."""
+        from wrt_drake.task.library import goal_wrt
+        return goal_wrt(self.object_spec)
 
     @property
     def X_WO_nominal(self) -> np.ndarray:
@@ -136,6 +141,17 @@ def _set_gains(plant: MultibodyPlant, instance, gains: dict[str, tuple[float, fl
         actuator.set_controller_gains(PdControllerGains(p=kp, d=kd))
 
 
+def _filter_robot_self_collisions(plant: MultibodyPlant, scene_graph: SceneGraph, instances):
+    """The robot never collides with itself (the arm's planner keeps the hand off the arm); only contacts
+    with the object and the table are simulated and sensed."""
+    geometries = []
+    for instance in instances:
+        for body_index in plant.GetBodyIndices(instance):
+            geometries += plant.GetCollisionGeometriesForBody(plant.get_body(body_index))
+    scene_graph.collision_filter_manager().Apply(
+        CollisionFilterDeclaration().ExcludeWithin(GeometrySet(geometries)))
+
+
 def _actuated_joint_names(plant: MultibodyPlant, instance) -> list[str]:
     return [plant.get_joint_actuator(i).joint().name() for i in plant.GetJointActuatorIndices(instance)]
 
@@ -153,9 +169,17 @@ def _state_permutation(plant: MultibodyPlant, instance, names: list[str]) -> np.
     return P
 
 
+#: The start pose is this far back from the nominal pose toward the robot's base (the -x side of the table).
+START_SETBACK = 0.30
+
+
 def start_hand_pose(scenario: Scenario) -> np.ndarray:
-    """The common start configuration's hand pose: palm down, ``START_HEIGHT`` above the nominal pose."""
+    """The common start configuration's hand pose: palm down, ``START_HEIGHT`` above the table and
+    ``START_SETBACK`` back from the nominal pose toward the WAM's base (for the floating hand too, so both
+    variants sweep the same transit)."""
     x, y, _ = scenario.nominal_pose.as_vector()
+    direction = np.asarray(scenario.wam_base[:2]) - np.array([x, y])
+    x, y = np.array([x, y]) + START_SETBACK * direction / np.linalg.norm(direction)
     return poses.transform(poses.rotation_rpy(np.pi, 0.0, 0.0), np.array([x, y, START_HEIGHT]))
 
 
@@ -220,6 +244,7 @@ def build_station(scenario: Scenario, object_spec: ObjectSpec | None = None) -> 
     _set_gains(plant, arm, arm_gains)
     _set_gains(plant, hand, barrett.HAND_PD_GAINS)
     plant.Finalize()
+    _filter_robot_self_collisions(plant, scene_graph, [arm, hand])
 
     kinematics = make_kinematics(scenario)
     X_WO_true = poses.planar_pose_matrix(*scenario.true_planar_pose())
