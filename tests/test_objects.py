@@ -145,7 +145,7 @@ def test_goal_grasp_encloses_the_object(name):
     disc = [X_OH[:3, :3] @ [r * np.cos(t), r * np.sin(t), 0.08] + X_OH[:3, 3] for r in (0.02, 0.045) for t in a]
     assert geo.signed_distance(np.array(disc)).max() <= 0.0
     # the grasp centre is near the object, and the fingers' reach along H z passes through it
-    assert geo.signed_distance(_hand_point(X_OH, 0.12))[0] > -0.02
+    assert geo.signed_distance(_hand_point(X_OH, 0.12))[0] > -0.03
     depths = np.linspace(0.085, 0.16, 76)
     sd = geo.signed_distance(np.array([_hand_point(X_OH, z) for z in depths]))
     assert np.any(sd > 0)
@@ -157,6 +157,88 @@ def test_goal_grasp_encloses_the_object(name):
     assert inside.size and inside.max() - inside.min() < 0.2
     # the hand stays clear of the table
     assert X_OH[2, 3] > 0.04
+
+
+def _closing_contacts(spec, step=0.02):
+    """Close each finger of the BarrettHand (tip coupled at 1/3) from open, with the palm at X_OH, until
+    it first touches something; return {finger: (what it touched, contact point in H)}, plus the
+    contacts of the open hand under "open". Uses Drake and the robot layer's hand model."""
+    pydrake_all = pytest.importorskip("pydrake.all")
+    try:
+        from wrt_drake.robot import barrett
+
+        hand_sdf, package = barrett.model_path("bhand.sdf"), barrett.model_path("package.xml")
+    except (ImportError, FileNotFoundError, AttributeError) as err:
+        pytest.skip(f"hand model not available: {err}")
+    geo = object_geometry(spec)
+    X_OH = spec.goal_grasp.X_OH()
+    builder = pydrake_all.DiagramBuilder()
+    plant, scene_graph = pydrake_all.AddMultibodyPlantSceneGraph(builder, 0.0)
+    parser = pydrake_all.Parser(plant)
+    parser.package_map().AddPackageXml(str(package))
+    hand = parser.AddModels(str(hand_sdf))[0]
+    obj = parser.AddModelsFromString(object_sdf(spec, geo), "sdf")[0]
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("object", obj))
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(barrett.HAND_PALM_BODY, hand),
+                     pydrake_all.RigidTransform(X_OH))
+    table = plant.RegisterCollisionGeometry(plant.world_body(), pydrake_all.RigidTransform([0, 0, -0.01]),
+                                            pydrake_all.Box(2, 2, 0.02), "table",
+                                            pydrake_all.CoulombFriction(0.5, 0.5))
+    plant.Finalize()
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    plant_context = plant.GetMyContextFromRoot(context)
+    object_ids = set(plant.GetCollisionGeometriesForBody(plant.GetBodyByName("object", obj)))
+    inspector = scene_graph.model_inspector()
+    X_HO = np.linalg.inv(X_OH)
+
+    def touching(finger, q):
+        for name in barrett.HAND_JOINT_NAMES:
+            value = np.radians(spec.goal_grasp.spread_deg) if "spread" in name else 0.0
+            if name.startswith(finger or "-") and "inner" in name:
+                value = q
+            if name.startswith(finger or "-") and "tip" in name:
+                value = min(q / 3.0, 0.84)
+            plant.GetJointByName(name, hand).set_angle(plant_context, value)
+        query = scene_graph.get_query_output_port().Eval(scene_graph.GetMyContextFromRoot(context))
+        found = []
+        for pair in query.ComputePointPairPenetration():
+            ids = {pair.id_A, pair.id_B}
+            what = "object" if ids & object_ids else "table" if table in ids else None
+            if what is None:
+                continue
+            hand_id = (ids - object_ids - {table}).pop()
+            body = plant.GetBodyFromFrameId(inspector.GetFrameId(hand_id)).name()
+            p_H = X_HO[:3, :3] @ (0.5 * (pair.p_WCa + pair.p_WCb)) + X_HO[:3, 3]
+            found.append((what, body, p_H))
+        return found
+
+    result = {"open": touching(None, 0.0)}
+    for finger in ("f1", "f2", "f3"):
+        result[finger] = None
+        for q in np.arange(0.0, 2.44, step):
+            hits = [h for h in touching(finger, q) if h[1].startswith(finger)]
+            if hits:
+                result[finger] = hits[0]
+                break
+    return result
+
+
+@pytest.mark.parametrize("name", ALL_OBJECTS)
+def test_closing_fingers_enclose_the_object(name):
+    """With the palm at X_OH the open hand touches nothing; each closing finger then stops on the object
+    (not the table, not nothing), F3 on the +y side of H and F1/F2 on the -y side."""
+    # Contact points lie where the fingertips or inner links stop, 0.08-0.2 m along H z.
+    result = _closing_contacts(load_object(name))
+    assert result["open"] == []
+    for finger, side in (("f1", -1), ("f2", -1), ("f3", +1)):
+        hit = result[finger]
+        assert hit is not None, f"{finger} closes without touching anything"
+        what, body, p_H = hit
+        assert what == "object", f"{finger} ({body}) hits the {what} first"
+        # hook grasps (cooler bar) meet under the bar at y ~ 0; otherwise each finger stays on its side
+        assert side * p_H[1] > -0.005, f"{finger} touches the object on the wrong side: {p_H}"
+        assert 0.08 < p_H[2] < 0.2
 
 
 def test_goal_grasp_start_pose():

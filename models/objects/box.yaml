@@ -9,9 +9,10 @@ friction: 0.5
 pieces:
   - {kind: box, name: box, size_m: [0.30, 0.06, 0.08], xyz_m: [0, 0, 0.04]}
 goal_grasp:
-  # Top grasp at the middle: H z = -z_O, H y = +y_O (squeeze across the 60 mm width), palm 10 mm above
-  # the top face so the 70 mm inner links clear the table while the fingers close on the sides.
-  xyz_m: [0, 0, 0.17]
+  # Top grasp at the middle: H z = -z_O, H y = +y_O (squeeze across the 60 mm width). The palm is 40 mm
+  # above the top face: closing fingertips sweep ~0.11 m below the palm before turning in, so any lower
+  # and they strike the table; from here they pinch the long sides low down.
+  xyz_m: [0, 0, 0.20]
   rpy_deg: [0, 180, 0]
   spread_deg: 0
   tolerance: {x_m: 0.02, y_m: 0.015, theta_deg: 8}

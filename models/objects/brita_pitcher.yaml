@@ -14,9 +14,10 @@ pieces:
   - {kind: box, name: handle_top, size_m: [0.058, 0.03, 0.025], xyz_m: [-0.101, 0, 0.2325]}
   - {kind: box, name: handle_bottom, size_m: [0.058, 0.03, 0.02], xyz_m: [-0.101, 0, 0.085]}
 goal_grasp:
-  # Side grasp of the grip from behind (-x): H z = +x_O, H y = +y_O. Palm 5 mm behind the grip; the
-  # fingers (z = 0.133..0.183) pass either side of the grip into the gap between the bridges.
-  xyz_m: [-0.230, 0, 0.158]
+  # Hook grasp of the grip from behind (-x): H z = +x_O, H y = +y_O. The palm is 55 mm behind the grip
+  # so the fingers (z = 0.133..0.183) pass either side of it and their tips curl into the 45 mm gap,
+  # hooking the grip from the inside; with the palm closer the tips would land on the body instead.
+  xyz_m: [-0.280, 0, 0.158]
   rpy_deg: [0, 90, 0]
   spread_deg: 0
   tolerance: {x_m: 0.01, y_m: 0.012, theta_deg: 10}

@@ -14,9 +14,9 @@ pieces:
   - {kind: box, name: post_right, size_m: [0.02, 0.03, 0.09], xyz_m: [0.09, 0, 0.325]}
   - {kind: cylinder, name: bar, radius_m: 0.012, length_m: 0.20, xyz_m: [0, 0, 0.37], rpy_deg: [0, 90, 0]}
 goal_grasp:
-  # Top grasp on the bar: H z = -z_O, H y = +y_O (squeeze across the bar), palm 5 mm above the bar;
-  # the knuckles are 104 mm above the lid, so the fingers wrap under the bar (75 mm clearance).
-  xyz_m: [0, 0, 0.467]
+  # Top grasp on the bar: H z = -z_O, H y = +y_O (across the bar), palm 25 mm above the bar; the
+  # fingertips sweep down past the bar (clearing the lid, 0.20 m below H) and hook under it.
+  xyz_m: [0, 0, 0.487]
   rpy_deg: [0, 180, 0]
   spread_deg: 0
   tolerance: {x_m: 0.035, y_m: 0.012, theta_deg: 10}

@@ -13,9 +13,9 @@ resting: {rpy_deg: [0, 90, 0], origin: bbox}
 pieces:
   - {kind: mesh, name: prism, file: meshes/triangular_prism.obj, scale: [0.065, 0.065, 0.30]}
 goal_grasp:
-  # Top grasp at mid-length: H z = -z_O, H y = +y_O; palm at z = 0.08 (24 mm above the ridge), so the
-  # fingers close on both sloped faces while the inner links stay above the table.
-  xyz_m: [0, 0, 0.16]
+  # Top grasp at mid-length: H z = -z_O, H y = +y_O; palm at z = 0.12 (64 mm above the ridge) so the
+  # closing fingertips clear the table and pinch both sloped faces.
+  xyz_m: [0, 0, 0.20]
   rpy_deg: [0, 180, 0]
   spread_deg: 0
   tolerance: {x_m: 0.03, y_m: 0.012, theta_deg: 8}
