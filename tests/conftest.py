@@ -1,0 +1,12 @@
+"""Shared fixtures: a private cache folder per test session (derived data never touches the user's cache)."""
+
+import os
+
+import pytest
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _session_cache(tmp_path_factory):
+    if "WRT_DRAKE_CACHE" not in os.environ:
+        os.environ["WRT_DRAKE_CACHE"] = str(tmp_path_factory.mktemp("wrt_drake_cache"))
+    yield
