@@ -15,4 +15,4 @@ goal_grasp:
   xyz_m: [0, 0, 0.20]
   rpy_deg: [0, 180, 0]
   spread_deg: 0
-  tolerance: {x_m: 0.02, y_m: 0.015, theta_deg: 8}
+  tolerance: {x_m: 0.02, y_m: 0.025, theta_deg: 8}

@@ -8,7 +8,9 @@ why: >
   horizontal nor vertical and one touch couples y with height; it is also long, so like the box a
   centred top grasp reveals nothing along its axis.
 mass_kg: 0.38
-friction: 0.5
+# Pinched on its 60-degree faces from above, it can only be lifted if friction exceeds tan(30 deg) = 0.58
+# (the squeeze pushes it down as hard as friction can lift it), so the coated board's 0.7 matters.
+friction: 0.7
 resting: {rpy_deg: [0, 90, 0], origin: bbox}
 pieces:
   - {kind: mesh, name: prism, file: meshes/triangular_prism.obj, scale: [0.065, 0.065, 0.30]}
