@@ -5,5 +5,5 @@ object: can
 nominal_pose: {x_m: 0.0, y_m: 0.0, theta_deg: 0.0}
 seed: 0
 plant:
-  time_step: 0.002
+  time_step: 0.004
   contact_model: point

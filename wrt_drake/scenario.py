@@ -41,7 +41,7 @@ class PlanarPose:
 class PlantConfig:
     """Drake MultibodyPlant settings: discrete time step (s) and contact model."""
 
-    time_step: float = field(default=0.002, metadata={"check": positive})
+    time_step: float = field(default=0.004, metadata={"check": positive})
     contact_model: str = field(default="point", metadata={"choices": CONTACT_MODELS})
     discrete_contact_approximation: str = field(default="sap", metadata={"choices": ("sap", "lagged", "similar")})
 
@@ -69,17 +69,23 @@ class ExecutionConfig:
     ``approach_speed_m_s``: Cartesian hand speed of the guarded move; ``transit_speed_m_s``: speed from the
     common start configuration to the first waypoint; ``finger_speed_rad_s``: inner-joint closing speed;
     ``squeeze_rad``: how far past first contact the fingers are commanded for a final grasp (grip force);
-    ``lift_height_m``: how high a final grasp lifts the object; ``control_period_s``: executor update period.
+    ``squeeze_time_s``: how long the squeeze is held before lifting; ``lift_height_m`` and ``lift_speed_m_s``:
+    how high and how fast a final grasp lifts the object; ``hold_time_s``: how long it is held up before
+    judging; ``control_period_s``: executor update period; ``settle_time_s``: pause after the trajectory
+    completes before the fingers close.
     """
 
-    approach_speed_m_s: float = field(default=0.15, metadata={"check": positive})
-    transit_speed_m_s: float = field(default=0.6, metadata={"check": positive})
-    rotation_speed_rad_s: float = field(default=2.5, metadata={"check": positive})
+    approach_speed_m_s: float = field(default=0.2, metadata={"check": positive})
+    transit_speed_m_s: float = field(default=1.0, metadata={"check": positive})
+    rotation_speed_rad_s: float = field(default=4.0, metadata={"check": positive})
     finger_speed_rad_s: float = field(default=3.0, metadata={"check": positive})
     squeeze_rad: float = field(default=0.4, metadata={"check": non_negative})
-    lift_height_m: float = field(default=0.12, metadata={"check": positive})
-    control_period_s: float = field(default=0.004, metadata={"check": positive})
-    settle_time_s: float = field(default=0.15, metadata={"check": non_negative})
+    squeeze_time_s: float = field(default=0.25, metadata={"check": non_negative})
+    lift_height_m: float = field(default=0.10, metadata={"check": positive})
+    lift_speed_m_s: float = field(default=0.4, metadata={"check": positive})
+    hold_time_s: float = field(default=0.25, metadata={"check": non_negative})
+    control_period_s: float = field(default=0.008, metadata={"check": positive})
+    settle_time_s: float = field(default=0.1, metadata={"check": non_negative})
     timeout_s: float = field(default=30.0, metadata={"check": positive})
 
 

@@ -25,7 +25,7 @@ from wrt_drake.task.library import goal_region, goal_wrt
 from wrt_drake.task.observation import Observation
 from wrt_drake.task.wrt import WorldRelativeTrajectory
 
-STEP_S = 0.02
+STEP_S = 0.05
 
 
 @dataclass

@@ -343,7 +343,7 @@ class WrtExecutor(LeafSystem):
             self._finish(memory, t, "done")
 
     def _phase_squeeze(self, memory, t, arm_q, hand_q, tactile):
-        if t - memory.phase_t0 < 0.4:
+        if t - memory.phase_t0 < self._config.squeeze_time_s:
             return
         X_WH = self._kin.hand_pose(arm_q)
         X_lift = X_WH.copy()
@@ -353,7 +353,10 @@ class WrtExecutor(LeafSystem):
         except Unreachable as error:
             self._finish(memory, t, "done", message=f"cannot lift: {error}")
             return
-        memory.path_q, memory.path_t = self._timed(q_path, transit=False)
+        X_path = np.stack([self._kin.hand_pose(q) for q in q_path])
+        memory.path_q = q_path
+        memory.path_t = time_path(q_path, X_path, self._config.lift_speed_m_s, self._config.rotation_speed_rad_s,
+                                  self._kin.v_max)
         self._enter(memory, "lift", t)
 
     def _phase_lift(self, memory, t, arm_q, hand_q, tactile):
@@ -363,7 +366,7 @@ class WrtExecutor(LeafSystem):
             self._enter(memory, "hold", t)
 
     def _phase_hold(self, memory, t, arm_q, hand_q, tactile):
-        if t - memory.phase_t0 > 0.4:
+        if t - memory.phase_t0 > self._config.hold_time_s:
             self._finish(memory, t, "done", lifted=True)
 
     # ------------------------------------------------------------------------------------- observation

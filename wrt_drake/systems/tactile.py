@@ -61,15 +61,18 @@ def perturb_direction(n: np.ndarray, sigma: float, rng: np.random.Generator) -> 
     """Tilt unit vector ``n`` by a Gaussian angle (std ``sigma``) about a uniformly random perpendicular axis."""
     if sigma <= 0:
         return n
-    helper = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    u = np.cross(n, helper)
-    u /= np.linalg.norm(u)
-    v = np.cross(n, u)
+    # An orthonormal pair (u, v) perpendicular to n.
+    if abs(n[0]) < 0.9:
+        u = np.array([0.0, n[2], -n[1]])
+    else:
+        u = np.array([-n[2], 0.0, n[0]])
+    u /= np.sqrt(u @ u)
+    v = np.array([n[1] * u[2] - n[2] * u[1], n[2] * u[0] - n[0] * u[2], n[0] * u[1] - n[1] * u[0]])
     phi = rng.uniform(0.0, 2.0 * np.pi)
-    axis = np.cos(phi) * u + np.sin(phi) * v
     angle = rng.normal(0.0, sigma)
-    # Rodrigues' rotation of n about axis (axis is perpendicular to n).
-    return np.cos(angle) * n + np.sin(angle) * np.cross(axis, n)
+    # Rotating n by ``angle`` about an axis perpendicular to it moves it toward direction t in the (u, v) plane.
+    t = np.cos(phi) * u + np.sin(phi) * v
+    return np.cos(angle) * n + np.sin(angle) * t
 
 
 def _collect_wrenches(contact_results: ContactResults, geometry_to_site: dict):
