@@ -64,7 +64,8 @@ def run_summary(scenario: Scenario, run, wall_time_s: float) -> dict:
     }
 
 
-def print_human(summary: dict, out=sys.stdout):
+def print_human(summary: dict, out=None):
+    out = out or sys.stdout
     verdict = "SUCCESS" if summary["success"] else "FAILURE"
     tp = summary["true_pose"]
     print(f"{verdict}: goal WRT on the {summary['object']} with the {summary['robot']} robot "

@@ -1,0 +1,109 @@
+"""The simulated station end to end: Drake physics, tactile sensing from contact results, WRT execution."""
+
+import base64
+import json
+import re
+
+import numpy as np
+import pytest
+
+from wrt_drake import poses
+from wrt_drake.cli import main as cli_main
+from wrt_drake.objects.spec import list_objects
+from wrt_drake.scenario import PlanarPose, scenario_from_dict
+from wrt_drake.systems.episode import StationRunner, execute_wrt
+from wrt_drake.task.observation import ARM_ASPECT
+from wrt_drake.task.wrt import INFO, WorldRelativeTrajectory
+
+#: The fingertip sensor's stated location sigma in the observation model (paper, section IV-A): 0.5 cm.
+FINGERTIP_SIGMA_M = 0.005
+
+
+def _scenario(robot="floating", obj="can", offset=(0.0, 0.0, 0.0), **extra):
+    return scenario_from_dict({"robot": robot, "object": obj,
+                               "true_pose": {"x_m": offset[0], "y_m": offset[1], "theta_deg": offset[2]},
+                               **extra})
+
+
+@pytest.mark.parametrize("robot", ["floating", "wam"])
+@pytest.mark.parametrize("obj", list_objects())
+def test_goal_wrt_at_the_true_pose_succeeds(robot, obj):
+    run = execute_wrt(_scenario(robot, obj))
+    assert run.status == "done", run.message
+    assert run.in_goal_region, f"grasp error {run.grasp_error}"
+    assert run.lifted, "the object did not stay in the hand when lifted"
+
+
+@pytest.mark.parametrize("obj, offset", [("box", (0.03, 0.0, 0.0)), ("box", (0.0, 0.03, 0.0)),
+                                         ("can", (0.03, 0.0, 0.0)), ("can", (0.0, 0.03, 0.0))])
+def test_offset_contacts_lie_on_the_true_surface(obj, offset):
+    """With the object 3 cm off its estimate, every fingertip reading lies on the object's surface at its
+    true pose, within the fingertip sensor's stated sigma."""
+    runner = StationRunner(_scenario("floating", obj, offset))
+    run = runner.execute(runner.station.goal_wrt(), runner.station.X_WO_nominal, lift=False)
+    assert run.status == "done", run.message
+    readings = [c for c in run.observation.contacts if c.kind == "fingertip_ft"]
+    assert readings, "no fingertip felt the object"
+    X_OW = poses.invert(run.X_WO_after)
+    points_O = np.stack([X_OW[:3, :3] @ c.p_W + X_OW[:3, 3] for c in readings])
+    distance = runner.station.object_geometry.signed_distance(points_O)
+    assert np.all(np.abs(distance) < FINGERTIP_SIGMA_M), dict(zip([c.sensor for c in readings], distance))
+
+
+def test_contact_on_an_unsensed_surface_does_not_stop_the_guarded_move():
+    """The back of the palm (no sensor) pushes the can: the arm keeps going and the can moves."""
+    runner = StationRunner(_scenario("floating", "can"))
+    X_side = poses.rotation_rpy(0.0, np.pi / 2, 0.0)          # H z along +x, fingers pointing away from -x
+    waypoints = np.stack([poses.transform(X_side, p) for p in
+                          ([0.20, 0.0, 0.35], [0.20, 0.0, 0.06], [-0.04, 0.0, 0.06])])
+    backwards = WorldRelativeTrajectory(name="back_of_palm_push", kind=INFO, X_OH=waypoints)
+    run = runner.execute(backwards, runner.station.X_WO_nominal, lift=False)
+    arm = run.observation.aspect(ARM_ASPECT)
+    assert not arm.stopped_by_contact and arm.contacts == ()
+    assert arm.X_WH_final[:3, 3] == pytest.approx(waypoints[-1][:3, 3], abs=0.01)
+    pushed = run.X_WO_after[:3, 3] - run.X_WO_before[:3, 3]
+    assert pushed[0] < -0.05, f"the can should have been pushed toward -x, moved {pushed}"
+
+
+def test_sensor_noise_is_reproducible_from_the_seed():
+    def tip_readings(seed):
+        run = execute_wrt(_scenario("floating", "can", seed=seed), lift=False)
+        return np.concatenate([c.p_W for c in run.observation.contacts if c.kind == "fingertip_ft"])
+
+    first, again, other = tip_readings(3), tip_readings(3), tip_readings(4)
+    assert np.array_equal(first, again)
+    assert not np.allclose(first, other)
+
+
+def test_a_far_offset_goal_wrt_misses_and_reports_no_contact():
+    run = execute_wrt(_scenario("floating", "can", offset=(0.0, 0.25, 0.0)), lift=False)
+    assert not run.observation.any_contact
+    assert not run.observation.aspect(ARM_ASPECT).stopped_by_contact
+    assert poses.planar_pose_from_matrix(run.X_WO_after) == pytest.approx(
+        poses.planar_pose_from_matrix(run.X_WO_before), abs=1e-3)
+
+
+def test_simulate_json_reports_the_episode(capsys):
+    assert cli_main(["simulate", "--object", "cup", "--offset", "0.0", "0.01", "0", "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    for key in ("success", "actions", "contacts", "true_pose", "wall_time_s"):
+        assert key in summary
+    assert summary["success"] is True and summary["actions"] == 1
+    assert summary["true_pose"]["y_m"] == pytest.approx(0.01)
+    assert any(name.endswith("_tip_ft") for name in summary["contacts"])
+
+
+def _meshcat_commands(html: str) -> list[bytes]:
+    """The Meshcat commands embedded in a StaticHtml replay (base64 msgpack)."""
+    return [base64.b64decode(b) for b in re.findall(r"data:application/octet-binary;base64,([A-Za-z0-9+/=]+)", html)]
+
+
+def test_html_replay_is_self_contained_and_holds_the_scene(tmp_path):
+    path = tmp_path / "replay.html"
+    assert cli_main(["simulate", "--object", "cup", "--html", str(path)]) == 0
+    html = path.read_text()
+    assert "<script src=\"http" not in html            # nothing fetched from the network
+    blob = b"".join(_meshcat_commands(html))
+    assert b"/drake/visualizer/cup" in blob             # the object
+    assert b"bhand" in blob                             # the hand
+    assert b"animation" in blob                         # a replay, not a single frame
