@@ -1,5 +1,6 @@
 """Scenario files: typed loading, and errors that name the problem."""
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -82,3 +83,14 @@ def test_help_teaches_the_commands():
                          capture_output=True, text=True, check=True).stdout
     for option in ("--offset", "--object-file", "--robot", "--json", "--html", "--meshcat"):
         assert option in out
+
+
+def test_objects_command_lists_the_ten_objects(capsys):
+    assert cli_main(["objects", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    names = {row["name"] for row in rows}
+    assert {"can", "cup", "tea_box", "box", "cooler", "giant_tea_cup", "brita_pitcher", "power_drill"} <= names
+    assert len(names) == 10
+    can = next(row for row in rows if row["name"] == "can")
+    assert can["symmetric"] is True and can["goal_tolerance"]["theta_deg"] is None
+    assert can["size_m"][2] == pytest.approx(0.122, abs=0.002)

@@ -34,12 +34,14 @@ def test_goal_wrt_at_the_true_pose_succeeds(robot, obj):
     assert run.lifted, "the object did not stay in the hand when lifted"
 
 
-@pytest.mark.parametrize("obj, offset", [("box", (0.03, 0.0, 0.0)), ("box", (0.0, 0.03, 0.0)),
-                                         ("can", (0.03, 0.0, 0.0)), ("can", (0.0, 0.03, 0.0))])
-def test_offset_contacts_lie_on_the_true_surface(obj, offset):
+@pytest.mark.parametrize("obj, offset, contact_model", [
+    ("box", (0.03, 0.0, 0.0), "point"), ("box", (0.0, 0.03, 0.0), "point"),
+    ("can", (0.03, 0.0, 0.0), "point"), ("can", (0.0, 0.03, 0.0), "point"),
+    ("can", (0.03, 0.0, 0.0), "hydroelastic_with_fallback")])
+def test_offset_contacts_lie_on_the_true_surface(obj, offset, contact_model):
     """With the object 3 cm off its estimate, every fingertip reading lies on the object's surface at its
-    true pose, within the fingertip sensor's stated sigma."""
-    runner = StationRunner(_scenario("floating", obj, offset))
+    true pose, within the fingertip sensor's stated sigma (point and hydroelastic contact alike)."""
+    runner = StationRunner(_scenario("floating", obj, offset, plant={"contact_model": contact_model}))
     run = runner.execute(runner.station.goal_wrt(), runner.station.X_WO_nominal, lift=False)
     assert run.status == "done", run.message
     readings = [c for c in run.observation.contacts if c.kind == "fingertip_ft"]
@@ -107,3 +109,13 @@ def test_html_replay_is_self_contained_and_holds_the_scene(tmp_path):
     assert b"/drake/visualizer/cup" in blob             # the object
     assert b"bhand" in blob                             # the hand
     assert b"animation" in blob                         # a replay, not a single frame
+
+
+def test_an_unreachable_wrt_is_reported_not_skipped():
+    runner = StationRunner(_scenario("wam", "can"))
+    far = WorldRelativeTrajectory(name="far_side", kind=INFO, X_OH=np.stack([
+        poses.transform(poses.rotation_rpy(0.0, -np.pi / 2, 0.0), np.array([1.0, 0.0, 0.06]))]))
+    run = runner.execute(far, runner.station.X_WO_nominal, lift=False)
+    assert run.status == "unreachable"
+    assert "far_side" in run.message and "out of reach" in run.message
+    assert run.observation is None

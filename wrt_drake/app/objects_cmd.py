@@ -33,5 +33,6 @@ def main(args) -> int:
         t = row["goal_tolerance"]
         theta = "any" if t["theta_deg"] is None else f"{t['theta_deg']:.0f} deg"
         tol = f"{t['x_m'] * 100:.1f}/{t['y_m'] * 100:.1f} cm, {theta}"
-        print(f"{row['name']:<16}{size:<20}{row['mass_kg']:>5.2f}kg  {tol:<22} {row['description']}")
+        summary = row["description"].split(":")[0].split(" (")[0].rstrip(".")
+        print(f"{row['name']:<16}{size:<20}{row['mass_kg']:>5.2f}kg  {tol:<22} {summary}")
     return 0
