@@ -51,6 +51,7 @@ class ExecutionResult:
     request_id: int
     status: str
     observation: Observation | None
+    request: ActionRequest | None = None
     message: str = ""
     lifted: bool = False
     t_start: float = 0.0
@@ -229,7 +230,8 @@ class WrtExecutor(LeafSystem):
         if status == "done":
             observation = self._observation(memory)
         memory.result = ExecutionResult(request_id=memory.request.request_id, status=status,
-                                        observation=observation, message=message, lifted=lifted,
+                                        observation=observation, request=memory.request, message=message,
+                                        lifted=lifted,
                                         t_start=memory.t_start, t_end=t)
         self._enter(memory, "done", t)
 

@@ -24,7 +24,8 @@ class WorldRelativeTrajectory:
     ``X_OH`` (K, 4, 4): hand waypoints; the hand moves through them in straight Cartesian segments.
     ``spread``: the finger spread (rad) held during the motion; ``preshape_inner``: the inner-joint angle
     (rad) of every finger during the motion (0 = straight out, fully open).
-    ``kind``: ``"goal"``, ``"info"`` or ``"reorient"``.
+    ``kind``: ``"goal"``, ``"info"`` or ``"reorient"``; ``reorientation_angle`` (rad): how far a re-orientation
+    WRT means to turn the object about its centre of mass.
     """
 
     name: str
@@ -33,6 +34,7 @@ class WorldRelativeTrajectory:
     spread: float = 0.0
     preshape_inner: float = 0.0
     description: str = ""
+    reorientation_angle: float = 0.0
 
     def __post_init__(self):
         X_OH = np.asarray(self.X_OH, dtype=float)

@@ -1,0 +1,98 @@
+"""The state estimator ``SE(b, a, o)`` (section III-B):
+
+``SE(b, a, o)(w') = Pr(o | w', a) sum_w Pr(w' | w, a) b(w) / Pr(o | b, a)``
+
+The transition is conditioned on the observed contacts (section IV-B): none leaves the object where it was;
+contacts mix staying and being bumped; a re-orientation WRT mixes its three outcomes.
+
+Model mismatch. When no cell explains the observation (the best cell's log-likelihood is below
+``mismatch_log_likelihood``, i.e. some reading is many sigmas from every pose) the plain update would collapse
+the belief onto an arbitrary "least bad" cell. Instead the likelihood is *tempered*: raised to the power
+``mismatch_log_likelihood / max log-likelihood`` (< 1), so the best cell sits exactly at the threshold and
+the belief keeps its spread, and a :class:`ModelMismatchWarning` is issued. The result is always a valid,
+normalised belief: never NaN, never all zero.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from wrt_drake.belief.grid import Belief
+from wrt_drake.belief.observation_model import ObservationModel
+from wrt_drake.belief.transition import BumpModel, ReorientationModel, predict_contact, predict_reorientation
+from wrt_drake.task.observation import Observation
+
+#: Cells whose predicted probability is below this fraction of the largest are not evaluated (their
+#: posterior would stay below it times the likelihood ratio, i.e. negligible).
+ACTIVE_FRACTION = 1e-12
+
+
+class ModelMismatchWarning(RuntimeWarning):
+    """An observation that no pose on the grid explains."""
+
+
+@dataclass
+class UpdateInfo:
+    """What one update did: ``log_evidence = log Pr(o | b, a)`` (up to the dropped constants), whether the
+    likelihood was tempered (model mismatch) and by what power, the cells evaluated, and any warnings."""
+
+    log_evidence: float
+    max_log_likelihood: float
+    tempered: bool = False
+    temper_power: float = 1.0
+    active_cells: int = 0
+    warnings: list = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class StateEstimator:
+    """``SE(b, a, o)`` for one object: its observation model, centre of mass and transition parameters."""
+
+    observation_model: ObservationModel
+    com_O: np.ndarray
+    bump: BumpModel = BumpModel()
+    mismatch_log_likelihood: float = -60.0
+
+    def predict(self, belief: Belief, observation: Observation, reorientation: ReorientationModel | None = None) -> Belief:
+        """``sum_w Pr(w' | w, a) b(w)``, conditioned on the observed contacts."""
+        if reorientation is not None:
+            return predict_reorientation(belief, self.com_O, reorientation)
+        contacts = observation.contacts
+        if not contacts:
+            return belief.copy()
+        points = np.stack([c.p_W for c in contacts])
+        normals = np.stack([c.n_W for c in contacts])
+        return predict_contact(belief, self.com_O, points, normals, self.bump)
+
+    def update(self, belief: Belief, observation: Observation,
+               reorientation: ReorientationModel | None = None) -> tuple[Belief, UpdateInfo]:
+        """``SE(b, a, o)`` and what happened on the way (see the module docstring)."""
+        predicted = self.predict(belief, observation, reorientation)
+        active = predicted.p > ACTIVE_FRACTION * predicted.p.max()
+        log_l = self.observation_model.log_likelihood(observation, belief.grid, active=active)
+        log_l = np.where(active, log_l, -np.inf)
+        best = float(log_l[active].max())
+        info = UpdateInfo(log_evidence=0.0, max_log_likelihood=best, active_cells=int(active.sum()))
+        if not np.isfinite(best) or best < self.mismatch_log_likelihood:
+            power = 0.0 if not np.isfinite(best) else self.mismatch_log_likelihood / best
+            finite = np.where(np.isfinite(log_l), log_l, -np.inf)
+            log_l = np.where(active, power * finite, -np.inf) if power > 0 else np.where(active, 0.0, -np.inf)
+            message = (f"observation of {observation.wrt_name!r} is not explained by any pose on the grid "
+                       f"(best log-likelihood {best:.1f} < {self.mismatch_log_likelihood}); "
+                       f"likelihood tempered by power {power:.3f}")
+            warnings.warn(message, ModelMismatchWarning, stacklevel=2)
+            info.tempered, info.temper_power = True, power
+            info.warnings.append(message)
+            best = float(log_l[active].max())
+        weights = predicted.p * np.exp(log_l - best)
+        total = weights.sum()
+        info.log_evidence = float(np.log(total) + best) if total > 0 else -np.inf
+        if not np.isfinite(total) or total <= 0:  # cannot happen after tempering; keep the prediction if it does
+            message = f"update with {observation.wrt_name!r} produced no mass; keeping the predicted belief"
+            warnings.warn(message, ModelMismatchWarning, stacklevel=2)
+            info.warnings.append(message)
+            return predicted, info
+        return Belief(belief.grid, weights), info

@@ -1,0 +1,152 @@
+"""The observation model ``Pr(o | w, a)`` (section IV-A.1), evaluated for every cell of the pose grid.
+
+Assumptions (the paper's): no false or missed contacts; the arm motion and each finger's closing are
+independent aspects; the swept path is independent of the contact readings; contacts are independent.
+For one aspect with swept path ``psi`` and contacts ``c``:
+
+* no contact:  ``P_f(psi, w) = G(d*(psi, w); 0, sigma_p^2)``, with ``d*`` the deepest penetration of the swept
+  hand into the object at the canonical pose ``w_bar``;
+* contacts:    ``P_f(floor(psi), w) * prod_i G(d_l(l_i, f*); 0, sigma_l^2) G(d_n(n_i, f*); 0, sigma_n^2)``, where
+  ``floor(psi)`` is the path minus a short final segment, ``f*`` the object face nearest the contact location
+  ``l_i``, ``d_l`` the distance from ``l_i`` to it and ``d_n`` the angle between the sensed normal ``n_i`` and
+  the face normal. Fingertip sensors: sigma_l = 0.5 cm, sigma_n = 30 deg; pads are reported at the pad centre
+  with the pad normal: sigma_l = 1 cm, sigma_n = 90 deg.
+
+``Pr(o | w, a)`` is the product over the four aspects. Everything is computed as a log-likelihood
+(Gaussian normalising constants dropped: they are the same for every cell and cancel in the update).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from wrt_drake.belief.grid import PoseGrid
+from wrt_drake.geometry.hand_points import finger_links, swept_points
+from wrt_drake.geometry.penetration import max_penetration, nearest_face
+from wrt_drake.geometry.sdf import SignedDistanceGrid
+from wrt_drake.task.observation import ARM_ASPECT, Aspect, Contact, Observation
+
+
+class InvalidObservation(ValueError):
+    """An observation that cannot be used (NaN or infinite readings, malformed paths)."""
+
+
+@dataclass(frozen=True)
+class ObservationModelConfig:
+    """Sigmas of the observation model (SI units) and how the swept path is sampled.
+
+    ``sigma_path``: ``sigma_p`` of ``P_f``; ``floor_arm_m`` / ``floor_finger_rad``: the final segment dropped from
+    a path that ended on a contact (``floor(psi)``); ``sweep_step_m``: the largest gap between consecutive
+    samples of any hand point along the swept path (thin features are never jumped over).
+    """
+
+    sigma_path: float = 0.005
+    fingertip_sigma_location: float = 0.005
+    fingertip_sigma_normal: float = float(np.deg2rad(30.0))
+    pad_sigma_location: float = 0.01
+    pad_sigma_normal: float = float(np.deg2rad(90.0))
+    floor_arm_m: float = 0.01
+    floor_finger_rad: float = 0.08
+    sweep_step_m: float = 0.003
+    depth_cap_sigmas: float = 6.0
+
+
+def validate(observation: Observation) -> None:
+    """Raise :class:`InvalidObservation` naming the aspect and sensor of any non-finite reading."""
+    for aspect in observation.aspects:
+        if not np.all(np.isfinite(aspect.X_WH_path)) or not np.all(np.isfinite(aspect.hand_q_path)):
+            raise InvalidObservation(f"observation of {observation.wrt_name!r}: the {aspect.name} aspect's "
+                                     f"swept path has NaN or infinite values (proprioception)")
+        for contact in aspect.contacts:
+            if not (np.all(np.isfinite(contact.p_W)) and np.all(np.isfinite(contact.n_W))):
+                raise InvalidObservation(f"observation of {observation.wrt_name!r}: sensor {contact.sensor!r} "
+                                         f"({aspect.name} aspect) reported a NaN or infinite location/normal")
+            if abs(np.linalg.norm(contact.n_W) - 1.0) > 1e-3:
+                raise InvalidObservation(f"sensor {contact.sensor!r} reported a normal that is not a unit vector")
+
+
+def floored_path(aspect: Aspect, floor_arm_m: float, floor_finger_rad: float) -> tuple[np.ndarray, np.ndarray]:
+    """``floor(psi)``: the aspect's path without its last segment when it stopped on a contact."""
+    X, q = aspect.X_WH_path, aspect.hand_q_path
+    if len(X) != len(q):  # a finger aspect: the hand stood still at its final pose while the finger closed
+        X = np.repeat(X[-1:], len(q), axis=0)
+    if not aspect.stopped_by_contact or len(q) < 2:
+        return X, q
+    if aspect.name == ARM_ASPECT:
+        remaining = np.linalg.norm(X[:, :3, 3] - X[-1, :3, 3], axis=1)
+        keep = remaining > floor_arm_m
+    else:
+        inner = {"f1": 2, "f2": 4, "f3": 6}[aspect.name]
+        keep = np.abs(q[:, inner] - q[-1, inner]) > floor_finger_rad
+    keep[0] = True
+    last = int(np.nonzero(keep)[0].max())
+    return X[: last + 1], q[: last + 1]
+
+
+def _unique_contacts(observation: Observation) -> list[tuple[str, Contact]]:
+    """Each contact once: a finger that was already touching when the arm stopped repeats the arm's reading."""
+    seen = []
+    out = []
+    for aspect in observation.aspects:
+        for contact in aspect.contacts:
+            key = (contact.sensor, tuple(np.round(contact.p_W, 6)))
+            if key in seen:
+                continue
+            seen.append(key)
+            out.append((aspect.name, contact))
+    return out
+
+
+class ObservationModel:
+    """``log Pr(o | w, a)`` on a pose grid, for one object (its signed-distance grid in the object frame)."""
+
+    def __init__(self, sdf: SignedDistanceGrid, object_radius: float, object_height: float,
+                 config: ObservationModelConfig = ObservationModelConfig()):
+        self.sdf = sdf
+        self.config = config
+        self._radius = float(object_radius)
+        self._height = float(object_height)
+
+    def _relevant(self, points_W: np.ndarray, grid: PoseGrid) -> np.ndarray:
+        """Points that can touch the object at some pose of the grid (cheap culling before the kernel)."""
+        reach = self._radius + float(np.hypot(grid.half_extent[0], grid.half_extent[1])) + 0.01
+        d = np.hypot(points_W[:, 0] - grid.center[0], points_W[:, 1] - grid.center[1])
+        return points_W[(d < reach) & (points_W[:, 2] < self._height + 0.01) & (points_W[:, 2] > -0.01)]
+
+    def path_log_likelihood(self, aspect: Aspect, grid: PoseGrid, active: np.ndarray | None) -> np.ndarray:
+        """``log P_f(psi, w) = -d*(psi, w)^2 / (2 sigma_p^2)`` (with ``floor(psi)`` after a contact)."""
+        c = self.config
+        X, q = floored_path(aspect, c.floor_arm_m, c.floor_finger_rad)
+        links = None if aspect.name == ARM_ASPECT else finger_links(aspect.name)
+        points = self._relevant(swept_points(X, q, links=links, max_step=c.sweep_step_m), grid)
+        if len(points) == 0:
+            return np.zeros(grid.shape)
+        depth = max_penetration(points, grid.xs, grid.ys, grid.thetas, self.sdf, active=active,
+                                cap=c.depth_cap_sigmas * c.sigma_path)
+        return -0.5 * (depth / c.sigma_path) ** 2
+
+    def contact_log_likelihood(self, contacts: list[Contact], grid: PoseGrid) -> np.ndarray:
+        """``sum_i log G(d_l(l_i, f*)) + log G(d_n(n_i, f*))`` for the given contacts."""
+        if not contacts:
+            return np.zeros(grid.shape)
+        c = self.config
+        locations = np.stack([contact.p_W for contact in contacts])
+        normals = np.stack([contact.n_W / np.linalg.norm(contact.n_W) for contact in contacts])
+        distance, face_normal_W = nearest_face(locations, grid.xs, grid.ys, grid.thetas, self.sdf)
+        cos_angle = np.clip(np.einsum("ijkcd,cd->ijkc", face_normal_W, normals), -1.0, 1.0)
+        angle = np.arccos(cos_angle)
+        is_tip = np.array([contact.kind == "fingertip_ft" for contact in contacts])
+        sigma_l = np.where(is_tip, c.fingertip_sigma_location, c.pad_sigma_location)
+        sigma_n = np.where(is_tip, c.fingertip_sigma_normal, c.pad_sigma_normal)
+        return (-0.5 * (distance / sigma_l) ** 2 - 0.5 * (angle / sigma_n) ** 2).sum(axis=-1)
+
+    def log_likelihood(self, observation: Observation, grid: PoseGrid, active: np.ndarray | None = None) -> np.ndarray:
+        """``log Pr(o | w, a)`` for every cell (cells with ``active`` False may hold any value)."""
+        validate(observation)
+        total = np.zeros(grid.shape)
+        for aspect in observation.aspects:
+            total += self.path_log_likelihood(aspect, grid, active)
+        total += self.contact_log_likelihood([c for _, c in _unique_contacts(observation)], grid)
+        return total
