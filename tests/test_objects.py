@@ -118,7 +118,8 @@ def test_analytic_volumes_and_masses():
     m, r, h = 0.37, 0.033, 0.122
     assert np.diag(can.inertia) == pytest.approx([m * (3 * r**2 + h**2) / 12] * 2 + [m * r**2 / 2], rel=0.01)
     tea = object_geometry(load_object("tea_box"))
-    assert tea.volume == pytest.approx(0.075 * 0.065 * 0.125, rel=1e-9)
+    # four overlapping quarters: their boolean union is the box, exact to the mesh arithmetic (~1e-8)
+    assert tea.volume == pytest.approx(0.075 * 0.065 * 0.125, rel=1e-6)
     tob = object_geometry(load_object("toblerone"))
     assert tob.volume == pytest.approx(np.sqrt(3) / 4 * 0.065**2 * 0.30, rel=1e-6)
     assert tob.bounds == pytest.approx(np.array([[-0.15, -0.0325, 0], [0.15, 0.0325, 0.065 * np.sqrt(3) / 2]]),
@@ -245,8 +246,9 @@ def test_goal_grasp_start_pose():
     grasp = load_object("can").goal_grasp
     start, goal = grasp.X_OH_start(), grasp.X_OH()
     assert np.allclose(start[:3, :3], goal[:3, :3])
-    # the can is approached along H z = +x_O from 0.10 m back
-    assert start[:3, 3] == pytest.approx(goal[:3, 3] - [0.10, 0, 0])
+    # the can is approached along H (1, 0, 1) / sqrt 2 = (+x_O - z_O) / sqrt 2, from 0.15 m back and above
+    d = 0.15 / np.sqrt(2)
+    assert start[:3, 3] == pytest.approx(goal[:3, 3] - [d, 0, -d])
 
 
 def _count_collision_shapes(spec):

@@ -8,16 +8,23 @@ why: >
 mass_kg: 1.1
 friction: 0.6
 pieces:
-  - {kind: box, name: body, size_m: [0.15, 0.105, 0.26], xyz_m: [0, 0, 0.13]}
+  # The body as four quarters overlapping by 1 mm (their union is exactly the 150 x 105 x 260 mm box): with point
+  # contact each piece meets the table at its own point, so it rests on four points instead of pivoting
+  # and creeping on the single contact point a box-on-table pair gets.
+  - {kind: box, name: body_0, size_m: [0.0755, 0.053, 0.26], xyz_m: [-0.03725, -0.026, 0.13]}
+  - {kind: box, name: body_1, size_m: [0.0755, 0.053, 0.26], xyz_m: [0.03725, -0.026, 0.13]}
+  - {kind: box, name: body_2, size_m: [0.0755, 0.053, 0.26], xyz_m: [-0.03725, 0.026, 0.13]}
+  - {kind: box, name: body_3, size_m: [0.0755, 0.053, 0.26], xyz_m: [0.03725, 0.026, 0.13]}
   - {kind: box, name: spout, size_m: [0.03, 0.06, 0.02], xyz_m: [0.085, 0, 0.245]}
   - {kind: box, name: handle_grip, size_m: [0.025, 0.03, 0.17], xyz_m: [-0.1325, 0, 0.16]}
   - {kind: box, name: handle_top, size_m: [0.058, 0.03, 0.025], xyz_m: [-0.101, 0, 0.2325]}
   - {kind: box, name: handle_bottom, size_m: [0.058, 0.03, 0.02], xyz_m: [-0.101, 0, 0.085]}
 goal_grasp:
-  # Hook grasp of the grip from behind (-x): H z = +x_O, H y = +y_O. The palm is 55 mm behind the grip
-  # so the fingers (z = 0.133..0.183) pass either side of it and their tips curl into the 45 mm gap,
-  # hooking the grip from the inside; with the palm closer the tips would land on the body instead.
-  xyz_m: [-0.280, 0, 0.158]
+  # Wrap grasp of the handle grip from behind (-x): H z = +x_O, H y = -y_O, H x = +z_O. The palm lies 3 mm
+  # off the back of the grip at z = 0.158 (the fingers span z = 0.12..0.195, clear of both bridges); the
+  # fingers pass either side of the 30 mm grip and curl round it into the 45 mm gap to the body.
+  xyz_m: [-0.228, 0, 0.158]
   rpy_deg: [0, 90, 0]
   spread_deg: 0
+  approach: {direction: [1, 0, 1], distance_m: 0.15}
   tolerance: {x_m: 0.01, y_m: 0.012, theta_deg: 10}

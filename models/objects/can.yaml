@@ -15,5 +15,5 @@ goal_grasp:
   xyz_m: [-0.118, 0, 0.065]
   rpy_deg: [0, 90, 0]
   spread_deg: 0
-  approach: {direction: [0, 0, 1], distance_m: 0.10}
+  approach: {direction: [1, 0, 1], distance_m: 0.15}
   tolerance: {x_m: 0.025, y_m: 0.03, theta_deg: 180}

@@ -8,15 +8,22 @@ why: >
 mass_kg: 2.2
 friction: 0.6
 pieces:
-  - {kind: box, name: body, size_m: [0.35, 0.23, 0.25], xyz_m: [0, 0, 0.125]}
+  # The body as four quarters overlapping by 1 mm (their union is exactly the 350 x 230 x 250 mm box): with point
+  # contact each piece meets the table at its own point, so it rests on four points instead of pivoting
+  # and creeping on the single contact point a box-on-table pair gets.
+  - {kind: box, name: body_0, size_m: [0.1755, 0.1155, 0.25], xyz_m: [-0.08725, -0.05725, 0.125]}
+  - {kind: box, name: body_1, size_m: [0.1755, 0.1155, 0.25], xyz_m: [0.08725, -0.05725, 0.125]}
+  - {kind: box, name: body_2, size_m: [0.1755, 0.1155, 0.25], xyz_m: [-0.08725, 0.05725, 0.125]}
+  - {kind: box, name: body_3, size_m: [0.1755, 0.1155, 0.25], xyz_m: [0.08725, 0.05725, 0.125]}
+  - {kind: cylinder, name: bar, radius_m: 0.012, length_m: 0.20, xyz_m: [0, 0, 0.37], rpy_deg: [0, 90, 0]}
   - {kind: box, name: lid, size_m: [0.36, 0.24, 0.035], xyz_m: [0, 0, 0.2655]}
   - {kind: box, name: post_left, size_m: [0.02, 0.03, 0.09], xyz_m: [-0.09, 0, 0.325]}
   - {kind: box, name: post_right, size_m: [0.02, 0.03, 0.09], xyz_m: [0.09, 0, 0.325]}
-  - {kind: cylinder, name: bar, radius_m: 0.012, length_m: 0.20, xyz_m: [0, 0, 0.37], rpy_deg: [0, 90, 0]}
 goal_grasp:
   # Top grasp on the bar: H z = -z_O, H y = +y_O (across the bar), palm 25 mm above the bar; the
   # fingertips sweep down past the bar (clearing the lid, 0.20 m below H) and hook under it.
   xyz_m: [0, 0, 0.487]
-  rpy_deg: [0, 180, 0]
+  rpy_deg: [180, 0, 0]
   spread_deg: 0
+  approach: {direction: [1, 0, 1], distance_m: 0.15}
   tolerance: {x_m: 0.035, y_m: 0.012, theta_deg: 10}

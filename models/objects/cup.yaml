@@ -17,4 +17,5 @@ goal_grasp:
   xyz_m: [-0.119, 0, 0.055]
   rpy_deg: [0, 90, 0]
   spread_deg: 0
+  approach: {direction: [1, 0, 1], distance_m: 0.15}
   tolerance: {x_m: 0.01, y_m: 0.012, theta_deg: 180}

@@ -26,4 +26,5 @@ goal_grasp:
   xyz_m: [-0.150, 0, 0.065]
   rpy_deg: [0, 90, 0]
   spread_deg: 0
+  approach: {direction: [1, 0, 1], distance_m: 0.15}
   tolerance: {x_m: 0.015, y_m: 0.02, theta_deg: 30}

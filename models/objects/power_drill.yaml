@@ -8,16 +8,26 @@ why: >
 mass_kg: 1.4
 friction: 0.7
 pieces:
-  - {kind: box, name: battery, size_m: [0.115, 0.08, 0.075], xyz_m: [0.01, 0, 0.0375]}
+  # The battery as four quarters overlapping by 1 mm (their union is exactly the 115 x 80 x 75 mm box): with point
+  # contact each piece meets the table at its own point, so it rests on four points instead of pivoting
+  # and creeping on the single contact point a box-on-table pair gets.
+  - {kind: box, name: battery_0, size_m: [0.058, 0.0405, 0.075], xyz_m: [-0.0185, -0.01975, 0.0375]}
+  - {kind: box, name: battery_1, size_m: [0.058, 0.0405, 0.075], xyz_m: [0.0385, -0.01975, 0.0375]}
+  - {kind: box, name: battery_2, size_m: [0.058, 0.0405, 0.075], xyz_m: [-0.0185, 0.01975, 0.0375]}
+  - {kind: box, name: battery_3, size_m: [0.058, 0.0405, 0.075], xyz_m: [0.0385, 0.01975, 0.0375]}
   - {kind: cylinder, name: grip, radius_m: 0.021, length_m: 0.125, xyz_m: [0, 0, 0.1325]}
   - {kind: cylinder, name: motor, radius_m: 0.032, length_m: 0.19, xyz_m: [0.035, 0, 0.215], rpy_deg: [0, 90, 0]}
   - {kind: cylinder, name: chuck, radius_m: 0.021, length_m: 0.052, xyz_m: [0.155, 0, 0.215], rpy_deg: [0, 90, 0]}
   - {kind: box, name: trigger, size_m: [0.016, 0.012, 0.031], xyz_m: [0.026, 0, 0.1705]}
 goal_grasp:
-  # Side grasp of the grip from the drill's -y side: H z = +y_O, H y = -x_O, H x = -z_O. So F3 wraps
-  # the back of the grip at z = 0.145, and F1 (z = 0.17) / F2 (z = 0.12) wrap the front: F1 lies on the
-  # trigger (z = 0.155..0.183). Palm 6 mm from the grip, below the motor's round underside.
-  xyz_m: [0, -0.107, 0.145]
-  rpy_deg: [0, 90, 90]
+  # Power grasp of the grip from behind (-x, the side facing the robot): H z = +x_O, H y = -y_O, H x = +z_O.
+  # The palm (centre at z = 0.136) lies against the back of the grip, 3 mm off, between the battery (top
+  # at 0.075; the palm disc reaches down to 0.0915) and the motor (underside at 0.183; the palm's upper
+  # rim is 2.5 mm below it, so the motor rests on the hand if the drill slips). The fingers wrap round the
+  # grip to its front: F3 (z = 0.136) on the -y_O side, F1 (z = 0.111) and F2 (z = 0.161) on the +y_O side,
+  # so F2's fingertip lies on the trigger (z = 0.155..0.186), as in the paper's Fig. 3.
+  xyz_m: [-0.104, 0, 0.136]
+  rpy_deg: [0, 90, 0]
   spread_deg: 0
+  approach: {direction: [1, 0, 1], distance_m: 0.15}
   tolerance: {x_m: 0.012, y_m: 0.012, theta_deg: 8}

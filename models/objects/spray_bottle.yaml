@@ -17,9 +17,11 @@ pieces:
   - {kind: cylinder, name: nozzle, radius_m: 0.008, length_m: 0.02, xyz_m: [0.06, 0, 0.23], rpy_deg: [0, 90, 0]}
   - {kind: box, name: trigger, size_m: [0.012, 0.02, 0.04], xyz_m: [0.045, 0, 0.18]}
 goal_grasp:
-  # Side grasp of the body from -y (on a rounded end): H z = +y_O, H y = +x_O (squeeze across the 55 mm
-  # depth, F3 in front), H x = +z_O; palm 4 mm from the body at mid height.
-  xyz_m: [0, -0.134, 0.09]
-  rpy_deg: [0, -90, -90]
+  # Power grasp of the body from -x (the side facing the robot) on its flat 100 mm face: H z = +x_O,
+  # H y = -y_O, H x = +z_O; palm 3 mm off the face at mid height (z = 0.09), the fingers closing round the
+  # rounded ends (F3 on -y_O, F1/F2 on +y_O) and squeezing across the 100 mm width.
+  xyz_m: [-0.1105, 0, 0.09]
+  rpy_deg: [0, 90, 0]
   spread_deg: 0
+  approach: {direction: [1, 0, 1], distance_m: 0.15}
   tolerance: {x_m: 0.012, y_m: 0.02, theta_deg: 12}

@@ -6,10 +6,17 @@ why: >
 mass_kg: 0.10
 friction: 0.5
 pieces:
-  - {kind: box, name: box, size_m: [0.075, 0.065, 0.125], xyz_m: [0, 0, 0.0625]}
+  # The box as four quarters overlapping by 1 mm (their union is exactly the 75 x 65 x 125 mm box): with point
+  # contact each piece meets the table at its own point, so it rests on four points instead of pivoting
+  # and creeping on the single contact point a box-on-table pair gets.
+  - {kind: box, name: box_0, size_m: [0.038, 0.033, 0.125], xyz_m: [-0.0185, -0.016, 0.0625]}
+  - {kind: box, name: box_1, size_m: [0.038, 0.033, 0.125], xyz_m: [0.0185, -0.016, 0.0625]}
+  - {kind: box, name: box_2, size_m: [0.038, 0.033, 0.125], xyz_m: [-0.0185, 0.016, 0.0625]}
+  - {kind: box, name: box_3, size_m: [0.038, 0.033, 0.125], xyz_m: [0.0185, 0.016, 0.0625]}
 goal_grasp:
   # Side grasp from -x on the 65 x 125 mm face; fingers squeeze the 65 mm width along y_O.
-  xyz_m: [-0.1215, 0, 0.065]
+  xyz_m: [-0.1177, 0, 0.065]
   rpy_deg: [0, 90, 0]
   spread_deg: 0
+  approach: {direction: [1, 0, 1], distance_m: 0.15}
   tolerance: {x_m: 0.012, y_m: 0.01, theta_deg: 8}

@@ -14,10 +14,19 @@ friction: 0.7
 resting: {rpy_deg: [0, 90, 0], origin: bbox}
 pieces:
   - {kind: mesh, name: prism, file: meshes/triangular_prism.obj, scale: [0.065, 0.065, 0.30]}
+  # Four 30 x 20 x 4 mm pads inside the prism, flush with its bottom face (authored +x face), near the
+  # ends: they do not change the solid (the union is still the prism), but with point contact the single
+  # contact point a long convex piece gets on the table lets the bar sink ~1 cm and creep in yaw; each
+  # pad adds its own support point, so it rests flat on four.
+  - {kind: box, name: pad_0, size_m: [0.004, 0.02, 0.03], xyz_m: [0.016764, -0.018, 0.035]}
+  - {kind: box, name: pad_1, size_m: [0.004, 0.02, 0.03], xyz_m: [0.016764, 0.018, 0.035]}
+  - {kind: box, name: pad_2, size_m: [0.004, 0.02, 0.03], xyz_m: [0.016764, -0.018, 0.265]}
+  - {kind: box, name: pad_3, size_m: [0.004, 0.02, 0.03], xyz_m: [0.016764, 0.018, 0.265]}
 goal_grasp:
   # Top grasp at mid-length: H z = -z_O, H y = +y_O; palm at z = 0.12 (64 mm above the ridge) so the
   # closing fingertips clear the table and pinch both sloped faces.
   xyz_m: [0, 0, 0.20]
-  rpy_deg: [0, 180, 0]
+  rpy_deg: [180, 0, 0]
   spread_deg: 0
+  approach: {direction: [1, 0, 1], distance_m: 0.15}
   tolerance: {x_m: 0.03, y_m: 0.012, theta_deg: 8}
