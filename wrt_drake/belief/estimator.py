@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from wrt_drake.belief.grid import Belief
-from wrt_drake.belief.observation_model import ObservationModel
+from wrt_drake.belief.observation_model import ObservationModel, ObservationModelConfig, validate
 from wrt_drake.belief.transition import BumpModel, ReorientationModel, predict_contact, predict_reorientation
 from wrt_drake.task.observation import Observation
 
@@ -56,6 +56,19 @@ class StateEstimator:
     bump: BumpModel = BumpModel()
     mismatch_log_likelihood: float = -60.0
 
+    @staticmethod
+    def for_object(geometry, config: ObservationModelConfig = ObservationModelConfig(),
+                   bump: BumpModel = BumpModel()) -> "StateEstimator":
+        """The estimator of an :class:`~wrt_drake.objects.geometry.ObjectGeometry` (its SDF grid is cached)."""
+        from wrt_drake.geometry.sdf import signed_distance_grid
+
+        vertices = np.asarray(geometry.mesh.vertices)
+        radius = float(np.max(np.hypot(vertices[:, 0], vertices[:, 1])))
+        model = ObservationModel(signed_distance_grid(geometry), object_radius=radius,
+                                 object_height=float(vertices[:, 2].max()), config=config)
+        return StateEstimator(observation_model=model, com_O=np.asarray(geometry.center_of_mass, dtype=float),
+                              bump=bump)
+
     def predict(self, belief: Belief, observation: Observation, reorientation: ReorientationModel | None = None) -> Belief:
         """``sum_w Pr(w' | w, a) b(w)``, conditioned on the observed contacts."""
         if reorientation is not None:
@@ -70,6 +83,7 @@ class StateEstimator:
     def update(self, belief: Belief, observation: Observation,
                reorientation: ReorientationModel | None = None) -> tuple[Belief, UpdateInfo]:
         """``SE(b, a, o)`` and what happened on the way (see the module docstring)."""
+        validate(observation)
         predicted = self.predict(belief, observation, reorientation)
         active = predicted.p > ACTIVE_FRACTION * predicted.p.max()
         log_l = self.observation_model.log_likelihood(observation, belief.grid, active=active)

@@ -47,7 +47,7 @@ class ObservationModelConfig:
     fingertip_sigma_normal: float = float(np.deg2rad(30.0))
     pad_sigma_location: float = 0.01
     pad_sigma_normal: float = float(np.deg2rad(90.0))
-    floor_arm_m: float = 0.01
+    floor_arm_m: float = 0.005
     floor_finger_rad: float = 0.08
     sweep_step_m: float = 0.003
     depth_cap_sigmas: float = 6.0
@@ -119,7 +119,7 @@ class ObservationModel:
         """``log P_f(psi, w) = -d*(psi, w)^2 / (2 sigma_p^2)`` (with ``floor(psi)`` after a contact)."""
         c = self.config
         X, q = floored_path(aspect, c.floor_arm_m, c.floor_finger_rad)
-        links = None if aspect.name == ARM_ASPECT else finger_links(aspect.name)
+        links = None if aspect.name == ARM_ASPECT else finger_links(int(aspect.name[1]))
         points = self._relevant(swept_points(X, q, links=links, max_step=c.sweep_step_m), grid)
         if len(points) == 0:
             return np.zeros(grid.shape)

@@ -71,9 +71,8 @@ def _gaussian_matrix(centres: np.ndarray, targets: np.ndarray, sigma: float, per
 
 @functools.lru_cache(maxsize=64)
 def _blur_matrices(grid: PoseGrid, sigma: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    period = 2 * np.pi if grid.wraps else None
     return (_gaussian_matrix(grid.xs, grid.xs, sigma, None), _gaussian_matrix(grid.ys, grid.ys, sigma, None),
-            _gaussian_matrix(grid.thetas, grid.thetas, sigma / POSE_METRIC_M_PER_RAD, period))
+            _gaussian_matrix(grid.thetas, grid.thetas, sigma / POSE_METRIC_M_PER_RAD, 2 * np.pi))
 
 
 def separable_blur(p: np.ndarray, grid: PoseGrid, sigma: float) -> np.ndarray:
@@ -163,6 +162,27 @@ def rotate_about_com(grid: PoseGrid, com_O: np.ndarray, delta_theta: float) -> n
     return out
 
 
+def bump_blur(p: np.ndarray, grid: PoseGrid, targets: np.ndarray, sigma: float) -> np.ndarray:
+    """``sum_i p_i G(d_p(bump(w_i), w_j); 0, sigma^2) / Z_i``, exactly.
+
+    The net force, hence the translation, is the same for every source cell, so the x and y factors are
+    31 x 31 matrices; the rotation depends on the source through the torque about its centre of mass, so the
+    theta factor is one normalised 1-D Gaussian per source cell. Per-source normalisation over the grid
+    factorises the same way because the grid is a product of its axes.
+    """
+    shift = targets[0, 0, 0, :2] - grid.pose((0, 0, 0))[:2]
+    Mx = _gaussian_matrix(grid.xs + shift[0], grid.xs, sigma, None)
+    My = _gaussian_matrix(grid.ys + shift[1], grid.ys, sigma, None)
+    d = targets[..., 2][..., None] - grid.thetas
+    d = (d + np.pi) % (2 * np.pi) - np.pi
+    T = np.exp(-0.5 * (d * (POSE_METRIC_M_PER_RAD / sigma)) ** 2)
+    T /= T.sum(axis=-1, keepdims=True)
+    q = np.einsum("ijk,ijkc->ijc", p, T)
+    out = np.tensordot(Mx, q, axes=(0, 0))
+    out = np.tensordot(My, out, axes=(0, 1)).transpose(1, 0, 2)
+    return out
+
+
 def predict_contact(belief: Belief, com_O: np.ndarray, contact_points_W: np.ndarray,
                     contact_normals_W: np.ndarray, model: BumpModel = BumpModel()) -> Belief:
     """``sum_w Pr(w' | w, a) b(w)`` for an information or goal WRT (see the module docstring)."""
@@ -171,7 +191,7 @@ def predict_contact(belief: Belief, com_O: np.ndarray, contact_points_W: np.ndar
     grid = belief.grid
     stay = separable_blur(belief.p, grid, model.sigma_stay)
     targets = bump_targets(grid, com_O, contact_points_W, contact_normals_W, model)
-    bumped = separable_blur(_splat(belief.p, grid, targets), grid, model.sigma_bump)
+    bumped = bump_blur(belief.p, grid, targets, model.sigma_bump)
     return Belief(grid, (1.0 - model.p_bump) * stay + model.p_bump * bumped)
 
 

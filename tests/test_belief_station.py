@@ -1,0 +1,56 @@
+"""The estimator fed by the Drake station: probes of the box at a known offset localise it."""
+
+import numpy as np
+import pytest
+
+from wrt_drake import poses
+from wrt_drake.belief.estimator import StateEstimator
+from wrt_drake.belief.grid import Belief, PoseGrid
+from wrt_drake.scenario import scenario_from_dict
+from wrt_drake.systems.episode import StationRunner
+from wrt_drake.task.wrt import INFO, approach_wrt
+
+TRUE_OFFSET = (0.012, -0.009, np.deg2rad(4.0))
+PRIOR_SIGMA = (0.02, 0.02, np.deg2rad(6.0))
+
+
+def _end_touch_wrt(box_half_length: float, height: float):
+    """Approach the box's -x end face along +x, fingers open, palm first: it measures x."""
+    X_OH = poses.transform(poses.rotation_rpy(0.0, np.pi / 2, 0.0), np.array([-box_half_length - 0.06, 0.0, height]))
+    return approach_wrt("touch_end", INFO, X_OH, approach_H=np.array([0.0, 0.0, 1.0]), distance=0.10)
+
+
+@pytest.fixture(scope="module")
+def box_probes():
+    scenario = scenario_from_dict({"robot": "floating", "object": "box", "seed": 5,
+                                   "true_pose": {"x_m": TRUE_OFFSET[0], "y_m": TRUE_OFFSET[1],
+                                                 "theta_deg": float(np.rad2deg(TRUE_OFFSET[2]))}})
+    runner = StationRunner(scenario)
+    geometry = runner.station.object_geometry
+    estimator = StateEstimator.for_object(geometry)
+    grid = PoseGrid.around((0.0, 0.0, 0.0), PRIOR_SIGMA)
+    belief = Belief.gaussian(grid, PRIOR_SIGMA)
+    lo, hi = geometry.bounds
+    probes = [runner.station.goal_wrt(), _end_touch_wrt(-lo[0], 0.5 * hi[2])]
+    history = []
+    for step in range(4):
+        wrt = probes[step % 2]
+        run = runner.execute(wrt, belief.X_WO_map(), lift=False)
+        assert run.status == "done", run.message
+        belief, info = estimator.update(belief, run.observation)
+        history.append((wrt.name, belief.map_pose(), poses.planar_pose_from_matrix(run.X_WO_after), info))
+    return belief, history
+
+
+def test_probes_bring_the_map_pose_within_one_cell_of_the_truth(box_probes):
+    belief, history = box_probes
+    _, map_pose, true_pose, _ = history[-1]
+    cells = belief.grid.cell_distance(map_pose, true_pose)
+    assert np.all(cells <= 1.0 + 1e-9), f"MAP {map_pose} vs truth {true_pose}: {cells} cells"
+
+
+def test_uncertainty_shrinks_with_the_probes(box_probes):
+    belief, history = box_probes
+    prior_std = np.asarray(PRIOR_SIGMA)
+    assert np.all(np.sqrt(belief.variance()) < 0.5 * prior_std)
+    assert all(not info.tempered for *_, info in history)
