@@ -15,11 +15,15 @@ pieces:
   - {kind: box, name: quarter_2, size_m: [0.1505, 0.0305, 0.08], xyz_m: [-0.07475, 0.01475, 0.04]}
   - {kind: box, name: quarter_3, size_m: [0.1505, 0.0305, 0.08], xyz_m: [0.07475, 0.01475, 0.04]}
 goal_grasp:
-  # Top grasp at the middle: H z = -z_O, H y = +y_O (squeeze across the 60 mm width). The palm is 40 mm
-  # above the top face: closing fingertips sweep ~0.11 m below the palm before turning in, so any lower
-  # and they strike the table; from here they pinch the long sides low down.
+  # Top grasp at the middle: H z = -z_O, H y = -y_O, H x = +x_O (squeeze across the 60 mm
+  # width; the start pose's orientation, so the transit only translates). The palm is
+  # 40 mm above the top face: closing fingertips sweep ~0.11 m below the palm before turning in, so any
+  # lower and they strike the table; from here they pinch the long sides low down.
   xyz_m: [0, 0, 0.20]
   rpy_deg: [180, 0, 0]
   spread_deg: 0
+  # Approach along H (1, 0, 1): forward and down from a stand-off 0.15 m back and above, so the transit
+  # from the start pose ends clear of the object and the table (with a level stand-off 0.10 m back the
+  # open fingers swept into the object or the table during the transit).
   approach: {direction: [1, 0, 1], distance_m: 0.15}
   tolerance: {x_m: 0.02, y_m: 0.025, theta_deg: 8}

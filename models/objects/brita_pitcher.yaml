@@ -24,7 +24,7 @@ goal_grasp:
   # off the back of the grip at z = 0.158 (the fingers span z = 0.12..0.195, clear of both bridges); the
   # fingers pass either side of the 30 mm grip and curl round it into the 45 mm gap to the body.
   xyz_m: [-0.228, 0, 0.158]
-  rpy_deg: [0, 90, 0]
+  rpy_deg: [0, -90, 180]
   spread_deg: 0
-  approach: {direction: [1, 0, 1], distance_m: 0.15}
+  approach: {direction: [0, 0, 1], distance_m: 0.10}
   tolerance: {x_m: 0.01, y_m: 0.012, theta_deg: 10}

@@ -20,10 +20,13 @@ pieces:
   - {kind: box, name: post_left, size_m: [0.02, 0.03, 0.09], xyz_m: [-0.09, 0, 0.325]}
   - {kind: box, name: post_right, size_m: [0.02, 0.03, 0.09], xyz_m: [0.09, 0, 0.325]}
 goal_grasp:
-  # Top grasp on the bar: H z = -z_O, H y = +y_O (across the bar), palm 25 mm above the bar; the
+  # Top grasp on the bar: H z = -z_O, H y = -y_O, H x = +x_O (the start pose's orientation, so the transit only translates) (across the bar), palm 25 mm above the bar; the
   # fingertips sweep down past the bar (clearing the lid, 0.20 m below H) and hook under it.
   xyz_m: [0, 0, 0.487]
   rpy_deg: [180, 0, 0]
   spread_deg: 0
+  # Approach along H (1, 0, 1): forward and down from a stand-off 0.15 m back and above, so the transit
+  # from the start pose ends clear of the object and the table (with a level stand-off 0.10 m back the
+  # open fingers swept into the object or the table during the transit).
   approach: {direction: [1, 0, 1], distance_m: 0.15}
   tolerance: {x_m: 0.035, y_m: 0.012, theta_deg: 10}

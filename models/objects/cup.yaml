@@ -17,5 +17,8 @@ goal_grasp:
   xyz_m: [-0.119, 0, 0.055]
   rpy_deg: [0, 90, 0]
   spread_deg: 0
+  # Approach along H (1, 0, 1): forward and down from a stand-off 0.15 m back and above, so the transit
+  # from the start pose ends clear of the object and the table (with a level stand-off 0.10 m back the
+  # open fingers swept into the object or the table during the transit).
   approach: {direction: [1, 0, 1], distance_m: 0.15}
   tolerance: {x_m: 0.01, y_m: 0.012, theta_deg: 180}

@@ -20,14 +20,16 @@ pieces:
   - {kind: cylinder, name: chuck, radius_m: 0.021, length_m: 0.052, xyz_m: [0.155, 0, 0.215], rpy_deg: [0, 90, 0]}
   - {kind: box, name: trigger, size_m: [0.016, 0.012, 0.031], xyz_m: [0.026, 0, 0.1705]}
 goal_grasp:
-  # Power grasp of the grip from behind (-x, the side facing the robot): H z = +x_O, H y = -y_O, H x = +z_O.
-  # The palm (centre at z = 0.136) lies against the back of the grip, 3 mm off, between the battery (top
-  # at 0.075; the palm disc reaches down to 0.0915) and the motor (underside at 0.183; the palm's upper
-  # rim is 2.5 mm below it, so the motor rests on the hand if the drill slips). The fingers wrap round the
-  # grip to its front: F3 (z = 0.136) on the -y_O side, F1 (z = 0.111) and F2 (z = 0.161) on the +y_O side,
-  # so F2's fingertip lies on the trigger (z = 0.155..0.186), as in the paper's Fig. 3.
+  # Power grasp of the grip from behind (-x, the side facing the robot): H z = +x_O, H y = +y_O, H x = -z_O.
+  # The palm (centre at z = 0.136) lies 3 mm off the back of the grip, between the battery (top at 0.075;
+  # the palm disc reaches down to 0.0915) and the motor (underside at 0.183; the palm's upper rim is 2.5 mm
+  # below it, so the motor rests on the hand if the drill slips). The fingers wrap round the grip to its
+  # front: F3 (z = 0.136) on the +y_O side, F1 (z = 0.161) and F2 (z = 0.111) on the -y_O side, so F1's
+  # fingertip lies on the trigger (z = 0.155..0.186), as in the paper's Fig. 3. The straight approach
+  # starts 0.16 m back: nearer, the floating hand's transit swings the open fingers into the drill when it
+  # sits 1 cm nearer than assumed; farther (0.17 m) is out of the WAM's reach.
   xyz_m: [-0.104, 0, 0.136]
   rpy_deg: [0, 90, 0]
   spread_deg: 0
-  approach: {direction: [1, 0, 1], distance_m: 0.15}
+  approach: {direction: [0, 0, 1], distance_m: 0.16}
   tolerance: {x_m: 0.012, y_m: 0.012, theta_deg: 8}

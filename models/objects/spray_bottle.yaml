@@ -18,10 +18,13 @@ pieces:
   - {kind: box, name: trigger, size_m: [0.012, 0.02, 0.04], xyz_m: [0.045, 0, 0.18]}
 goal_grasp:
   # Power grasp of the body from -x (the side facing the robot) on its flat 100 mm face: H z = +x_O,
-  # H y = -y_O, H x = +z_O; palm 3 mm off the face at mid height (z = 0.09), the fingers closing round the
-  # rounded ends (F3 on -y_O, F1/F2 on +y_O) and squeezing across the 100 mm width.
+  # H y = +y_O, H x = -z_O; palm 3 mm off the face at mid height (z = 0.09), the fingers closing round the
+  # rounded ends (F3 on +y_O, F1/F2 on -y_O) and squeezing across the 100 mm width.
   xyz_m: [-0.1105, 0, 0.09]
   rpy_deg: [0, 90, 0]
   spread_deg: 0
+  # Approach along H (1, 0, 1): forward and down from a stand-off 0.15 m back and above, so the transit
+  # from the start pose ends clear of the object and the table (with a level stand-off 0.10 m back the
+  # open fingers swept into the object or the table during the transit).
   approach: {direction: [1, 0, 1], distance_m: 0.15}
   tolerance: {x_m: 0.012, y_m: 0.02, theta_deg: 12}

@@ -14,9 +14,14 @@ pieces:
   - {kind: box, name: box_2, size_m: [0.038, 0.033, 0.125], xyz_m: [-0.0185, 0.016, 0.0625]}
   - {kind: box, name: box_3, size_m: [0.038, 0.033, 0.125], xyz_m: [0.0185, 0.016, 0.0625]}
 goal_grasp:
-  # Side grasp from -x on the 65 x 125 mm face; fingers squeeze the 65 mm width along y_O.
+  # Side grasp from -x on the 65 x 125 mm face; fingers squeeze the 65 mm width along y_O. The palm is
+  # 0.2 mm off the face: the fingertips wrap the far corners and the squeeze pulls the box ~1 cm into the
+  # (soft point-contact) palm, so with the palm further off the grasp ends outside the 12 mm x tolerance.
   xyz_m: [-0.1177, 0, 0.065]
   rpy_deg: [0, 90, 0]
   spread_deg: 0
+  # Approach along H (1, 0, 1): forward and down from a stand-off 0.15 m back and above, so the transit
+  # from the start pose ends clear of the object and the table (with a level stand-off 0.10 m back the
+  # open fingers swept into the object or the table during the transit).
   approach: {direction: [1, 0, 1], distance_m: 0.15}
   tolerance: {x_m: 0.012, y_m: 0.01, theta_deg: 8}

@@ -23,10 +23,13 @@ pieces:
   - {kind: box, name: pad_2, size_m: [0.004, 0.02, 0.03], xyz_m: [0.016764, -0.018, 0.265]}
   - {kind: box, name: pad_3, size_m: [0.004, 0.02, 0.03], xyz_m: [0.016764, 0.018, 0.265]}
 goal_grasp:
-  # Top grasp at mid-length: H z = -z_O, H y = +y_O; palm at z = 0.12 (64 mm above the ridge) so the
+  # Top grasp at mid-length: H z = -z_O, H y = -y_O, H x = +x_O (the start pose's orientation, so the transit only translates); palm at z = 0.12 (64 mm above the ridge) so the
   # closing fingertips clear the table and pinch both sloped faces.
   xyz_m: [0, 0, 0.20]
   rpy_deg: [180, 0, 0]
   spread_deg: 0
+  # Approach along H (1, 0, 1): forward and down from a stand-off 0.15 m back and above, so the transit
+  # from the start pose ends clear of the object and the table (with a level stand-off 0.10 m back the
+  # open fingers swept into the object or the table during the transit).
   approach: {direction: [1, 0, 1], distance_m: 0.15}
   tolerance: {x_m: 0.03, y_m: 0.012, theta_deg: 8}
