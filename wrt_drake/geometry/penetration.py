@@ -1,0 +1,246 @@
+"""Deepest penetration d*(psi, w) of a swept path into the object, over a grid of planar poses w.
+
+The object at the planar pose w = (x, y, theta) has X_WO = [Rz(theta), t], t = (x, y, 0). A world
+point p_W is at p_O = R(-theta) (p_W - t) in the object frame, where the object's signed distance is
+phi_O(p_O) (:class:`~wrt_drake.geometry.sdf.SignedDistanceGrid`, negative inside). For a swept path
+psi sampled by the points p (:func:`~wrt_drake.geometry.hand_points.swept_points`),
+
+    d*(psi, w) = max_p max(0, -phi_O(R(-theta) (p - t))).
+
+:func:`max_penetration` evaluates it on the grid w_ijk = (xs[i], ys[j], thetas[k]) with a numba kernel
+(parallel over theta). Its culling never changes the result:
+
+* only points within the bounds of the lattice nodes where phi_O < 0, padded by one lattice step h
+  (beyond which the trilinear phi_O is positive), can penetrate: for each point and theta, only the
+  (i, j) whose translation puts the point inside these bounds, rotated, and within their xy radius
+  about O's z axis are visited;
+* along each row i, phi_O is L-Lipschitz in y_j (L = sqrt 2 bounds the xy slope of the trilinear field
+  of an exact distance sampling), so after a value phi > 0 the next cells with
+  |y_j' - y_j| < phi / L cannot be inside and are skipped (sphere tracing along the row);
+* with ``cap``, a cell already deeper than ``cap`` is not evaluated further (its value is then only a
+  lower bound >= cap; values below cap are exact).
+
+:func:`nearest_face` gives, per pose and contact location p_W, the unsigned distance |phi_O(p_O)| to the
+surface and the outward normal of the nearest face in W: n_W = Rz(theta) n_O(p_O).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from wrt_drake.geometry.point_tree import build_point_tree
+from wrt_drake.geometry.sdf import SignedDistanceGrid, sample_distance, sample_distance_normal
+
+# |d phi / d x_a| <= 1 for the trilinear interpolant of 1-Lipschitz samples, so |grad phi| <= sqrt 3
+# (slack for float32 node values).
+LIPSCHITZ_3D = math.sqrt(3.0) * (1.0 + 1e-4)
+DEFAULT_LEAF_M = 0.006
+
+
+_STACK = 512
+
+
+@nb.njit(cache=True, inline="always")
+def _node_bound(node, rcx, rcy, centre, radius, tx, ty, box, values, ox, oy, oz, h, gx1, gy1, gz1):
+    """Lower bound of phi_O over the node's sphere at the pose (R(-theta) t = (tx, ty)); inf if the
+    sphere misses the padded negative region (phi_O >= 0 there)."""
+    qx = rcx[node] - tx
+    qy = rcy[node] - ty
+    qz = centre[node, 2]
+    r = radius[node]
+    dx = max(box[0] - qx, 0.0, qx - box[3])
+    dy = max(box[1] - qy, 0.0, qy - box[4])
+    dz = max(box[2] - qz, 0.0, qz - box[5])
+    if dx * dx + dy * dy + dz * dz > r * r:
+        return np.inf
+    # phi at the centre clamped into the lattice box: projection onto a box is non-expansive, so
+    # phi(p) >= phi(clamp(q)) - L |p - q| for every p of the sphere, inside or beyond the lattice.
+    cx = min(max(qx, ox), gx1)
+    cy = min(max(qy, oy), gy1)
+    cz = min(max(qz, oz), gz1)
+    return sample_distance(values, ox, oy, oz, h, cx, cy, cz) - LIPSCHITZ_3D * r
+
+
+@nb.njit(cache=True, parallel=True)
+def _max_penetration_kernel(pts, start, end, cstart, cend, centre, radius, roots, xs, ys, thetas,
+                            values, ox, oy, oz, h, box, active, use_active, cap, out):
+    nt = thetas.shape[0]
+    nnodes = radius.shape[0]
+    npts = pts.shape[0]
+    gx1 = ox + (values.shape[0] - 1) * h
+    gy1 = oy + (values.shape[1] - 1) * h
+    gz1 = oz + (values.shape[2] - 1) * h
+    for k in nb.prange(nt):
+        c = math.cos(thetas[k])
+        s = math.sin(thetas[k])
+        # R(-theta) applied to node centres and points once per theta: p_O = R(-theta) p - R(-theta) t.
+        rcx = np.empty(nnodes)
+        rcy = np.empty(nnodes)
+        for m in range(nnodes):
+            rcx[m] = c * centre[m, 0] + s * centre[m, 1]
+            rcy[m] = -s * centre[m, 0] + c * centre[m, 1]
+        rpx = np.empty(npts)
+        rpy = np.empty(npts)
+        for p in range(npts):
+            rpx[p] = c * pts[p, 0] + s * pts[p, 1]
+            rpy[p] = -s * pts[p, 0] + c * pts[p, 1]
+        stack = np.empty(_STACK, dtype=np.int64)
+        stack_lb = np.empty(_STACK)
+        kids = np.empty(8, dtype=np.int64)
+        kids_lb = np.empty(8)
+        for i in range(xs.shape[0]):
+            for j in range(ys.shape[0]):
+                if use_active and not active[i, j, k]:
+                    continue
+                tx = c * xs[i] + s * ys[j]
+                ty = -s * xs[i] + c * ys[j]
+                best = 0.0
+                sp = 0
+                for r in roots:
+                    lb = _node_bound(r, rcx, rcy, centre, radius, tx, ty, box, values, ox, oy, oz, h,
+                                     gx1, gy1, gz1)
+                    if lb < 0.0:
+                        stack[sp] = r
+                        stack_lb[sp] = lb
+                        sp += 1
+                while sp > 0 and best < cap:
+                    sp -= 1
+                    node = stack[sp]
+                    if stack_lb[sp] >= -best:
+                        continue
+                    if cstart[node] < 0:  # leaf: its points
+                        for p in range(start[node], end[node]):
+                            d = sample_distance(values, ox, oy, oz, h, rpx[p] - tx, rpy[p] - ty, pts[p, 2])
+                            if -d > best:
+                                best = -d
+                        continue
+                    nk = 0
+                    for child in range(cstart[node], cend[node]):
+                        lb = _node_bound(child, rcx, rcy, centre, radius, tx, ty, box, values,
+                                         ox, oy, oz, h, gx1, gy1, gz1)
+                        if lb < -best:  # insertion, keeping kids_lb in decreasing order
+                            a = nk
+                            while a > 0 and kids_lb[a - 1] < lb:
+                                kids[a] = kids[a - 1]
+                                kids_lb[a] = kids_lb[a - 1]
+                                a -= 1
+                            kids[a] = child
+                            kids_lb[a] = lb
+                            nk += 1
+                    for a in range(nk):  # the lowest bound ends on top of the stack
+                        stack[sp] = kids[a]
+                        stack_lb[sp] = kids_lb[a]
+                        sp += 1
+                out[i, j, k] = best
+    return out
+
+
+def _check_axes(xs, ys, thetas):
+    xs, ys, thetas = (np.ascontiguousarray(a, dtype=np.float64).ravel() for a in (xs, ys, thetas))
+    for name, a in (("xs", xs), ("ys", ys)):
+        if len(a) > 1 and np.any(np.diff(a) <= 0):
+            raise ValueError(f"{name} must be strictly increasing")
+    return xs, ys, thetas
+
+
+def _culling_region(sdf: SignedDistanceGrid):
+    """(box [x0, y0, z0, x1, y1, z1], r_xy): phi_O >= 0 outside the box and beyond r_xy of O's z axis."""
+    lo, hi, rxy = sdf.negative_region
+    return np.concatenate([lo, hi]), rxy
+
+
+def candidate_points(points_W: np.ndarray, xs: np.ndarray, ys: np.ndarray, sdf: SignedDistanceGrid):
+    """The points_W that can penetrate the object at some pose with x in [xs[0], xs[-1]] and y in
+    [ys[0], ys[-1]]: within the z range of the negative region and its xy radius of that rectangle."""
+    pts = np.asarray(points_W, dtype=np.float64).reshape(-1, 3)
+    box, rxy = _culling_region(sdf)
+    keep = (pts[:, 2] >= box[2]) & (pts[:, 2] <= box[5])
+    if len(xs) and len(ys):
+        dx = np.maximum(0.0, np.maximum(xs[0] - pts[:, 0], pts[:, 0] - xs[-1]))
+        dy = np.maximum(0.0, np.maximum(ys[0] - pts[:, 1], pts[:, 1] - ys[-1]))
+        keep &= dx * dx + dy * dy <= rxy * rxy
+    return np.ascontiguousarray(pts[keep])
+
+
+def max_penetration(points_W: np.ndarray, xs: np.ndarray, ys: np.ndarray, thetas: np.ndarray,
+                    sdf: SignedDistanceGrid, active: np.ndarray | None = None,
+                    cap: float | None = None, leaf: float = DEFAULT_LEAF_M) -> np.ndarray:
+    """depth (nx, ny, nt): depth[i, j, k] = max(0, max_p -phi_O(R(-thetas[k]) (p - (xs[i], ys[j], 0)))).
+
+    points_W: (N, 3) swept-path samples in W (m). xs, ys: strictly increasing pose grid axes (m);
+    thetas: (nt,) rad. active: optional (nx, ny, nt) bool; False cells are skipped (depth 0).
+    cap: optional depth (m) beyond which a cell is not refined (its value is then some value >= cap).
+    leaf: side (m) of the leaf cells of the point octree (a tuning knob; the result does not depend on it).
+    """
+    xs, ys, thetas = _check_axes(xs, ys, thetas)
+    shape = (len(xs), len(ys), len(thetas))
+    if active is None:
+        mask, use_active = np.ones((1, 1, 1), dtype=np.bool_), False
+    else:
+        mask = np.ascontiguousarray(active, dtype=np.bool_)
+        if mask.shape != shape:
+            raise ValueError(f"active has shape {mask.shape}, expected {shape}")
+        use_active = True
+    out = np.zeros(shape)
+    pts = candidate_points(points_W, xs, ys, sdf)
+    if len(pts) == 0 or 0 in shape:
+        return out
+    tree = build_point_tree(pts, leaf)
+    box, _ = _culling_region(sdf)
+    o = sdf.origin
+    return _max_penetration_kernel(*tree, xs, ys, thetas, sdf.values, float(o[0]), float(o[1]), float(o[2]),
+                                   float(sdf.spacing), box, mask, use_active,
+                                   np.inf if cap is None else float(cap), out)
+
+
+def max_penetration_reference(points_W: np.ndarray, xs: np.ndarray, ys: np.ndarray, thetas: np.ndarray,
+                              sdf: SignedDistanceGrid, active: np.ndarray | None = None) -> np.ndarray:
+    """Plain numpy :func:`max_penetration` (no culling, no cap): for tests."""
+    pts = np.asarray(points_W, dtype=np.float64).reshape(-1, 3)
+    out = np.zeros((len(xs), len(ys), len(thetas)))
+    for k, theta in enumerate(thetas):
+        c, s = np.cos(theta), np.sin(theta)
+        R_OW = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
+        for i, x in enumerate(xs):
+            for j, y in enumerate(ys):
+                if active is not None and not active[i, j, k]:
+                    continue
+                p_O = (pts - [x, y, 0.0]) @ R_OW.T
+                out[i, j, k] = max(0.0, float(np.max(-sdf.distance(p_O), initial=0.0)))
+    return out
+
+
+@nb.njit(cache=True, parallel=True)
+def _nearest_face_kernel(points, xs, ys, thetas, values, ox, oy, oz, h, dist, normal):
+    nt = thetas.shape[0]
+    for k in nb.prange(nt):
+        c = math.cos(thetas[k])
+        s = math.sin(thetas[k])
+        for i in range(xs.shape[0]):
+            for j in range(ys.shape[0]):
+                for q in range(points.shape[0]):
+                    ux = points[q, 0] - xs[i]
+                    uy = points[q, 1] - ys[j]
+                    d, nx, ny, nz = sample_distance_normal(values, ox, oy, oz, h, c * ux + s * uy,
+                                                           -s * ux + c * uy, points[q, 2])
+                    dist[i, j, k, q] = abs(d)
+                    normal[i, j, k, q, 0] = c * nx - s * ny
+                    normal[i, j, k, q, 1] = s * nx + c * ny
+                    normal[i, j, k, q, 2] = nz
+    return dist, normal
+
+
+def nearest_face(points_W_per_contact: np.ndarray, xs: np.ndarray, ys: np.ndarray, thetas: np.ndarray,
+                 sdf: SignedDistanceGrid) -> tuple[np.ndarray, np.ndarray]:
+    """(dist (nx, ny, nt, C), normal_W (nx, ny, nt, C, 3)) for contact locations p_W (C, 3):
+    dist = |phi_O(p_O)| and normal_W = Rz(theta) n_O(p_O), p_O = R(-theta) (p_W - (x, y, 0)), at every
+    pose (xs[i], ys[j], thetas[k]); n_O is the unit outward normal of the nearest face."""
+    pts = np.ascontiguousarray(np.asarray(points_W_per_contact, dtype=np.float64).reshape(-1, 3))
+    xs, ys, thetas = (np.ascontiguousarray(a, dtype=np.float64).ravel() for a in (xs, ys, thetas))
+    shape = (len(xs), len(ys), len(thetas), len(pts))
+    o = sdf.origin
+    return _nearest_face_kernel(pts, xs, ys, thetas, sdf.values, float(o[0]), float(o[1]), float(o[2]),
+                                float(sdf.spacing), np.empty(shape), np.empty(shape + (3,)))
