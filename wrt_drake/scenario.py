@@ -79,7 +79,7 @@ class ExecutionConfig:
     transit_speed_m_s: float = field(default=1.0, metadata={"check": positive})
     rotation_speed_rad_s: float = field(default=4.0, metadata={"check": positive})
     finger_speed_rad_s: float = field(default=3.0, metadata={"check": positive})
-    squeeze_rad: float = field(default=0.4, metadata={"check": non_negative})
+    squeeze_rad: float = field(default=0.08, metadata={"check": non_negative})
     squeeze_time_s: float = field(default=0.25, metadata={"check": non_negative})
     lift_height_m: float = field(default=0.10, metadata={"check": positive})
     lift_speed_m_s: float = field(default=0.4, metadata={"check": positive})

@@ -13,11 +13,11 @@ from xml.sax.saxutils import escape
 
 import numpy as np
 
+from wrt_drake.contact_properties import HUNT_CROSSLEY_DISSIPATION_S_PER_M, POINT_CONTACT_STIFFNESS_N_PER_M
 from wrt_drake.objects.geometry import ObjectGeometry, Shape
 from wrt_drake.objects.spec import ObjectSpec, matrix_rpy
 
 VISUAL_RGBA = (0.75, 0.45, 0.2, 1.0)
-HUNT_CROSSLEY_DISSIPATION_S_PER_M = 3.0
 
 
 def _num(x: float) -> str:
@@ -57,6 +57,7 @@ def _proximity_xml(spec: ObjectSpec, shape: Shape) -> str:
         "  <drake:compliant_hydroelastic/>",
         f"  <drake:hydroelastic_modulus>{_num(spec.hydroelastic_modulus_pa)}</drake:hydroelastic_modulus>",
         *([f"  <drake:mesh_resolution_hint>{_num(hint)}</drake:mesh_resolution_hint>"] if hint else []),
+        f"  <drake:point_contact_stiffness>{_num(POINT_CONTACT_STIFFNESS_N_PER_M)}</drake:point_contact_stiffness>",
         f"  <drake:hunt_crossley_dissipation>{_num(HUNT_CROSSLEY_DISSIPATION_S_PER_M)}"
         "</drake:hunt_crossley_dissipation>",
         f"  <drake:mu_dynamic>{_num(spec.friction)}</drake:mu_dynamic>",

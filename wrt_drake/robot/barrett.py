@@ -210,8 +210,11 @@ TIP_LIMITS = (0.0, 0.84)
 #: Coupling of the real hand (until the clutch breaks away): q_tip = q_inner / 3.
 TIP_COUPLING_RATIO = 1.0 / 3.0
 
-#: Effort (N m) and speed (rad/s) limits of the hand joints (approximate; BH closes in ~1 s).
-SPREAD_EFFORT, INNER_EFFORT, TIP_EFFORT = 1.0, 2.0, 1.0
+#: Effort (N m) and speed (rad/s) limits of the hand joints (approximate; BH closes in ~1 s). The
+#: BarrettHand's worm drives are not back-drivable: a stopped finger holds its angle against the object.
+#: The model gets that from stiff position servos with an effort limit well above the squeeze torque
+#: (the executor sets the squeeze torque as kp * squeeze offset, about 2 N m).
+SPREAD_EFFORT, INNER_EFFORT, TIP_EFFORT = 2.0, 6.0, 2.0
 HAND_VELOCITY_LIMIT = 3.0
 
 #: Masses (kg). Spec: one finger 179 g, base 664 g, total ~1.2 kg. A finger is split
@@ -538,9 +541,9 @@ def unsensed_geometries() -> list[tuple[str, str, str]]:
 # --------------------------------------------------------------------------------------------
 
 HAND_PD_GAINS: dict[str, tuple[float, float]] = {
-    **{f"f{i}_spread": (10.0, 2.0) for i in (1, 2)},
-    **{f"f{i}_inner": (10.0, 2.0) for i in FINGERS},
-    **{f"f{i}_tip": (5.0, 1.0) for i in FINGERS},
+    **{f"f{i}_spread": (40.0, 2.0) for i in (1, 2)},
+    **{f"f{i}_inner": (40.0, 2.0) for i in FINGERS},
+    **{f"f{i}_tip": (20.0, 1.0) for i in FINGERS},
 }
 WAM_PD_GAINS: dict[str, tuple[float, float]] = {
     n: g for n, g in zip(WAM_JOINT_NAMES, [(400.0, 80.0), (400.0, 80.0), (200.0, 30.0),

@@ -26,7 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.common.value import AbstractValue, List, Value
-from pydrake.geometry import Box, CollisionFilterDeclaration, GeometrySet, SceneGraph
+from pydrake.geometry import (AddContactMaterial, Box, CollisionFilterDeclaration, GeometrySet, ProximityProperties,
+                              SceneGraph)
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import (AddMultibodyPlant, CoulombFriction, MultibodyPlant,
@@ -36,6 +37,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import MatrixGain, StateInterpolatorWithDiscreteDerivative
 
 from wrt_drake import poses
+from wrt_drake.contact_properties import HUNT_CROSSLEY_DISSIPATION_S_PER_M, POINT_CONTACT_STIFFNESS_N_PER_M
 from wrt_drake.objects.geometry import ObjectGeometry, object_geometry
 from wrt_drake.objects.sdf import object_sdf
 from wrt_drake.objects.spec import ObjectSpec, load_object
@@ -127,7 +129,11 @@ def _add_table(plant: MultibodyPlant, friction: float):
     X_WT = RigidTransform([TABLE_CENTRE_XY[0], TABLE_CENTRE_XY[1], -TABLE_SIZE[2] / 2])
     shape = Box(*TABLE_SIZE)
     body = plant.world_body()
-    plant.RegisterCollisionGeometry(body, X_WT, shape, "table", CoulombFriction(friction, friction))
+    properties = ProximityProperties()
+    AddContactMaterial(dissipation=HUNT_CROSSLEY_DISSIPATION_S_PER_M,
+                       point_stiffness=POINT_CONTACT_STIFFNESS_N_PER_M,
+                       friction=CoulombFriction(friction, friction), properties=properties)
+    plant.RegisterCollisionGeometry(body, X_WT, shape, "table", properties)
     plant.RegisterVisualGeometry(body, X_WT, shape, "table_visual", np.array([0.55, 0.42, 0.3, 1.0]))
 
 
