@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from wrt_drake.belief.grid import PoseGrid
-from wrt_drake.geometry.hand_points import finger_links, swept_points
+from wrt_drake.geometry.hand_points import HAND_REACH_M, finger_links, swept_points
 from wrt_drake.geometry.penetration import max_penetration, nearest_face
 from wrt_drake.geometry.sdf import SignedDistanceGrid
 from wrt_drake.task.observation import ARM_ASPECT, Aspect, Contact, Observation
@@ -85,7 +85,7 @@ def floored_path(aspect: Aspect, floor_arm_m: float, floor_finger_rad: float) ->
     return X[: last + 1], q[: last + 1]
 
 
-def _unique_contacts(observation: Observation) -> list[tuple[str, Contact]]:
+def unique_contacts(observation: Observation) -> list[tuple[str, Contact]]:
     """Each contact once: a finger that was already touching when the arm stopped repeats the arm's reading."""
     seen = []
     out = []
@@ -115,12 +115,37 @@ class ObservationModel:
         d = np.hypot(points_W[:, 0] - grid.center[0], points_W[:, 1] - grid.center[1])
         return points_W[(d < reach) & (points_W[:, 2] < self._height + 0.01) & (points_W[:, 2] > -0.01)]
 
-    def path_log_likelihood(self, aspect: Aspect, grid: PoseGrid, active: np.ndarray | None) -> np.ndarray:
-        """``log P_f(psi, w) = -d*(psi, w)^2 / (2 sigma_p^2)`` (with ``floor(psi)`` after a contact)."""
+    def _near_runs(self, X: np.ndarray, grid: PoseGrid) -> list[slice]:
+        """Contiguous runs of path samples whose hand could reach the object at some pose of the grid.
+
+        The rest of the path (e.g. the transit high above) cannot touch the object, so it is not swept at
+        all; runs are kept separate so that no sweep is interpolated across a gap.
+        """
+        reach = self._radius + float(np.hypot(grid.half_extent[0], grid.half_extent[1])) + HAND_REACH_M
+        d = np.hypot(X[:, 0, 3] - grid.center[0], X[:, 1, 3] - grid.center[1])
+        near = (d < reach) & (X[:, 2, 3] < self._height + HAND_REACH_M)
+        runs, start = [], None
+        for k, flag in enumerate(np.append(near, False)):
+            if flag and start is None:
+                start = max(k - 1, 0)
+            elif not flag and start is not None:
+                runs.append(slice(start, min(k + 1, len(X))))
+                start = None
+        return runs
+
+    def swept_points(self, aspect: Aspect, grid: PoseGrid) -> np.ndarray:
+        """The samples of the space swept by ``floor(psi)`` that can touch the object at some pose of the grid
+        (the arm aspect sweeps the whole hand, a finger aspect that finger's links)."""
         c = self.config
         X, q = floored_path(aspect, c.floor_arm_m, c.floor_finger_rad)
         links = None if aspect.name == ARM_ASPECT else finger_links(int(aspect.name[1]))
-        points = self._relevant(swept_points(X, q, links=links, max_step=c.sweep_step_m), grid)
+        chunks = [swept_points(X[run], q[run], links=links, max_step=c.sweep_step_m) for run in self._near_runs(X, grid)]
+        return self._relevant(np.concatenate(chunks) if chunks else np.zeros((0, 3)), grid)
+
+    def path_log_likelihood(self, aspect: Aspect, grid: PoseGrid, active: np.ndarray | None) -> np.ndarray:
+        """``log P_f(psi, w) = -d*(psi, w)^2 / (2 sigma_p^2)`` (with ``floor(psi)`` after a contact)."""
+        c = self.config
+        points = self.swept_points(aspect, grid)
         if len(points) == 0:
             return np.zeros(grid.shape)
         depth = max_penetration(points, grid.xs, grid.ys, grid.thetas, self.sdf, active=active,
@@ -148,5 +173,5 @@ class ObservationModel:
         total = np.zeros(grid.shape)
         for aspect in observation.aspects:
             total += self.path_log_likelihood(aspect, grid, active)
-        total += self.contact_log_likelihood([c for _, c in _unique_contacts(observation)], grid)
+        total += self.contact_log_likelihood([c for _, c in unique_contacts(observation)], grid)
         return total

@@ -37,6 +37,8 @@ DEFAULT_SPACING_M = 0.0045
 DEFAULT_MAX_STEP_M = 0.003
 
 PALM_LINKS = (B.HAND_PALM_BODY,)
+#: No point of the hand is farther than this from the hand frame's origin (open fingers reach ~0.17 m).
+HAND_REACH_M = 0.22
 
 
 def finger_links(i: int) -> tuple[str, ...]:

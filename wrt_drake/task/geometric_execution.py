@@ -19,7 +19,7 @@ import functools
 import numpy as np
 
 from wrt_drake import poses
-from wrt_drake.geometry.hand_points import hand_link_poses, primitive_surface_points
+from wrt_drake.geometry.hand_points import HAND_REACH_M, hand_link_poses, primitive_surface_points
 from wrt_drake.geometry.sdf import SignedDistanceGrid
 from wrt_drake.robot import barrett, hand_layout
 from wrt_drake.task.observation import ARM_ASPECT, FINGER_ASPECTS, Aspect, Contact, Observation
@@ -60,6 +60,10 @@ class GeometricExecutor:
         self.step = step
         self.finger_step = finger_step
         self._samples = _sensor_samples(float(spacing))
+        inside = sdf.values < 0
+        nodes = np.argwhere(inside) * sdf.spacing + sdf.origin
+        self._object_radius = float(np.hypot(nodes[:, 0], nodes[:, 1]).max()) + sdf.spacing
+        self._object_top = float(nodes[:, 2].max()) + sdf.spacing
 
     def _touching(self, X_WH: np.ndarray, hand_q: np.ndarray, X_OW: np.ndarray, links) -> dict[int, list]:
         """{sensor index: [(p_W, n_W), ...]} of the sensed samples inside the object."""
@@ -108,7 +112,11 @@ class GeometricExecutor:
         all_links = list(self._samples)
         arm_contacts: tuple[Contact, ...] = ()
         end = len(samples) - 1
+        X_WO = poses.invert(X_OW)
+        reach = self._object_radius + HAND_REACH_M
         for k, X_WH in enumerate(samples):
+            if np.linalg.norm(X_WH[:2, 3] - X_WO[:2, 3]) > reach or X_WH[2, 3] > self._object_top + HAND_REACH_M:
+                continue  # too far for any hand point to touch the object
             touched = self._touching(X_WH, preshape, X_OW, all_links)
             if touched:
                 arm_contacts, end = self._readings(touched), k
