@@ -147,7 +147,7 @@ def _surface_points(spacing: float) -> dict[str, np.ndarray]:
                 if other is not prim:
                     pts = pts[~strictly_inside(other, pts)]
             chunks.append(pts)
-        pts = np.vstack(chunks)
+        pts = np.unique(np.round(np.vstack(chunks), 12), axis=0)  # faces shared by touching primitives
         pts.setflags(write=False)
         out[body] = pts
     return out

@@ -2,8 +2,8 @@
 
 phi_O(p_O) is the signed distance (m) from the point p_O to the object's surface: negative inside,
 positive outside, |grad phi_O| = 1 almost everywhere. :func:`signed_distance_grid` samples it exactly
-(libigl's point-mesh distance, sign by angle-weighted pseudonormals, valid since the mesh is
-watertight) at the nodes p_O(i, j, k) = origin + h (i, j, k) of a box that covers the object's bounds
+(libigl's point-mesh distance, sign by the generalised winding number, see
+:func:`build_signed_distance_grid`) at the nodes p_O(i, j, k) = origin + h (i, j, k) of a box that covers the object's bounds
 plus ``margin`` on every side, and caches the samples on disk (``$WRT_DRAKE_CACHE/sdf/<key>.npz``,
 keyed by the mesh's vertex and face bytes, the spacing and the margin).
 
@@ -39,7 +39,7 @@ DEFAULT_MARGIN_M = 0.05            # the lattice covers the bounds + 5 cm on eve
 MAX_ADAPTIVE_NODES = 6_000_000     # spacing=None: coarsen beyond this many nodes (24 MB of float32)
 THIN_FEATURE_FRACTION = 1.0 / 3.0  # spacing=None: never coarser than a third of the thinnest piece
 _CHUNK = 400_000                   # query points per libigl call (bounds peak memory)
-_SDF_CACHE_VERSION = "sdf-grid-v1"
+_SDF_CACHE_VERSION = "sdf-grid-v2"
 
 
 # ----------------------------------------------------------------------------------------------
@@ -222,18 +222,43 @@ class SignedDistanceGrid:
 # Building (exact distances at the nodes) and caching.
 
 
-def exact_signed_distance(mesh, points_O: np.ndarray) -> np.ndarray:
-    """Exact phi_O (negative inside) of a watertight trimesh at points_O (N, 3), by libigl."""
-    import igl
-
+def _unsigned_and_winding_inputs(mesh):
     V = np.ascontiguousarray(mesh.vertices, dtype=np.float64)
     F = np.ascontiguousarray(mesh.faces, dtype=np.int64)
+    return V, F
+
+
+def unsigned_distance(mesh, points_O: np.ndarray) -> np.ndarray:
+    """Exact unsigned distance |phi_O| from points_O (N, 3) to the mesh surface (libigl, AABB tree)."""
+    import igl
+
+    V, F = _unsigned_and_winding_inputs(mesh)
     pts = np.ascontiguousarray(np.atleast_2d(points_O), dtype=np.float64)
     out = np.empty(len(pts))
     for s in range(0, len(pts), _CHUNK):
-        out[s:s + _CHUNK] = igl.signed_distance(
-            pts[s:s + _CHUNK], V, F, igl.SignedDistanceType.SIGNED_DISTANCE_TYPE_PSEUDONORMAL)[0]
+        # the pseudonormal variant is the fastest query; only its magnitude is used (its sign can be
+        # wrong near nearly coincident faces of boolean unions)
+        out[s:s + _CHUNK] = np.abs(igl.signed_distance(
+            pts[s:s + _CHUNK], V, F, igl.SignedDistanceType.SIGNED_DISTANCE_TYPE_PSEUDONORMAL)[0])
     return out
+
+
+def inside(mesh, points_O: np.ndarray) -> np.ndarray:
+    """(N,) bool: the generalised winding number of the mesh at points_O exceeds 1/2 (exact, robust)."""
+    import igl
+
+    V, F = _unsigned_and_winding_inputs(mesh)
+    pts = np.ascontiguousarray(np.atleast_2d(points_O), dtype=np.float64)
+    if len(pts) == 0:
+        return np.zeros(0, dtype=bool)
+    return np.asarray(igl.winding_number(V, F, pts)) > 0.5
+
+
+def exact_signed_distance(mesh, points_O: np.ndarray) -> np.ndarray:
+    """Exact phi_O (negative inside) of a watertight trimesh at points_O (N, 3): libigl's unsigned
+    distance, signed by the winding number."""
+    d = unsigned_distance(mesh, points_O)
+    return np.where(inside(mesh, points_O), -d, d)
 
 
 def thinnest_feature_m(geometry) -> float:
@@ -273,11 +298,19 @@ def _lattice(bounds: np.ndarray, spacing: float, margin: float) -> tuple[np.ndar
 
 
 def build_signed_distance_grid(mesh, spacing: float, margin: float) -> SignedDistanceGrid:
-    """Uncached: exact phi_O at every node (see :func:`signed_distance_grid`)."""
+    """Uncached: exact phi_O at every node (see :func:`signed_distance_grid`).
+
+    |phi_O| comes from libigl's AABB distance query. Signs: two lattice neighbours (h apart) whose
+    distances both exceed h/2 cannot have the surface between them, so each 6-connected component of
+    the nodes with |phi| > h/2 lies on one side of it; one winding-number query per component, and one
+    per remaining node (|phi| <= h/2), gives every sign exactly.
+    """
+    from scipy import ndimage
+
     bounds = np.asarray(mesh.bounds, dtype=float)
     origin, (nx, ny, nz) = _lattice(bounds, spacing, margin)
     axes = [origin[a] + spacing * np.arange(n) for a, n in enumerate((nx, ny, nz))]
-    values = np.empty((nx, ny, nz), dtype=np.float32)
+    values = np.empty((nx, ny, nz), dtype=np.float64)
     grid_yz = np.stack(np.meshgrid(axes[1], axes[2], indexing="ij"), axis=-1).reshape(-1, 2)
     slab = max(1, _CHUNK // len(grid_yz))
     for i in range(0, nx, slab):
@@ -285,8 +318,18 @@ def build_signed_distance_grid(mesh, spacing: float, margin: float) -> SignedDis
         pts = np.empty((len(xs), len(grid_yz), 3))
         pts[..., 0] = xs[:, None]
         pts[..., 1:] = grid_yz[None]
-        values[i:i + slab] = exact_signed_distance(mesh, pts.reshape(-1, 3)).reshape(len(xs), ny, nz)
-    return SignedDistanceGrid(origin=origin, spacing=float(spacing), values=values, object_bounds=bounds)
+        values[i:i + slab] = unsigned_distance(mesh, pts.reshape(-1, 3)).reshape(len(xs), ny, nz)
+    node = lambda idx: origin + spacing * idx  # noqa: E731
+    far = values > 0.5 * spacing * (1.0 + 1e-9)
+    labels, count = ndimage.label(far)  # 6-connectivity
+    _, first = np.unique(labels.ravel(), return_index=True)  # label 0 = near nodes
+    reps = np.column_stack(np.unravel_index(first[1:], labels.shape))
+    component_inside = np.concatenate([[False], inside(mesh, node(reps))])
+    sign = np.where(component_inside[labels], -1.0, 1.0)
+    near = np.argwhere(~far)
+    sign[tuple(near.T)] = np.where(inside(mesh, node(near)), -1.0, 1.0)
+    return SignedDistanceGrid(origin=origin, spacing=float(spacing), values=(sign * values).astype(np.float32),
+                              object_bounds=bounds)
 
 
 def sdf_cache_file(mesh, spacing: float, margin: float):
