@@ -91,6 +91,7 @@ def _max_penetration_kernel(pts, start, end, cstart, cend, centre, radius, roots
         stack_lb = np.empty(_STACK)
         kids = np.empty(8, dtype=np.int64)
         kids_lb = np.empty(8)
+        last = -1  # the deepest point of the previous cell: a warm start (a valid lower bound of best)
         for i in range(xs.shape[0]):
             for j in range(ys.shape[0]):
                 if use_active and not active[i, j, k]:
@@ -98,6 +99,10 @@ def _max_penetration_kernel(pts, start, end, cstart, cend, centre, radius, roots
                 tx = c * xs[i] + s * ys[j]
                 ty = -s * xs[i] + c * ys[j]
                 best = 0.0
+                if last >= 0:
+                    d = sample_distance(values, ox, oy, oz, h, rpx[last] - tx, rpy[last] - ty, pts[last, 2])
+                    if -d > best:
+                        best = -d
                 sp = 0
                 for r in roots:
                     lb = _node_bound(r, rcx, rcy, centre, radius, tx, ty, box, values, ox, oy, oz, h,
@@ -116,6 +121,7 @@ def _max_penetration_kernel(pts, start, end, cstart, cend, centre, radius, roots
                             d = sample_distance(values, ox, oy, oz, h, rpx[p] - tx, rpy[p] - ty, pts[p, 2])
                             if -d > best:
                                 best = -d
+                                last = p
                         continue
                     nk = 0
                     for child in range(cstart[node], cend[node]):
