@@ -8,16 +8,19 @@ from wrt_drake.belief.estimator import StateEstimator
 from wrt_drake.belief.grid import Belief, PoseGrid
 from wrt_drake.scenario import scenario_from_dict
 from wrt_drake.systems.episode import StationRunner
-from wrt_drake.task.wrt import INFO, approach_wrt
+from wrt_drake.task.wrt import INFO, WorldRelativeTrajectory
 
 TRUE_OFFSET = (0.012, -0.009, np.deg2rad(4.0))
-PRIOR_SIGMA = (0.02, 0.02, np.deg2rad(6.0))
+PRIOR_SIGMA = (0.03, 0.03, np.deg2rad(10.0))
 
 
 def _end_touch_wrt(box_half_length: float, height: float):
-    """Approach the box's -x end face along +x, fingers open, palm first: it measures x."""
-    X_OH = poses.transform(poses.rotation_rpy(0.0, np.pi / 2, 0.0), np.array([-box_half_length - 0.06, 0.0, height]))
-    return approach_wrt("touch_end", INFO, X_OH, approach_H=np.array([0.0, 0.0, 1.0]), distance=0.10)
+    """Turn the hand high above the table, descend behind the box's -x end, then approach the end face along
+    +x until the hand touches it: it measures x."""
+    R = poses.rotation_rpy(0.0, np.pi / 2, 0.0)
+    target = np.array([-box_half_length - 0.06, 0.0, height])
+    waypoints = [poses.transform(R, target + offset) for offset in ([-0.12, 0.0, 0.30], [-0.12, 0.0, 0.0], [0.0, 0.0, 0.0])]
+    return WorldRelativeTrajectory("touch_end", INFO, np.stack(waypoints))
 
 
 @pytest.fixture(scope="module")
@@ -31,7 +34,7 @@ def box_probes():
     grid = PoseGrid.around((0.0, 0.0, 0.0), PRIOR_SIGMA)
     belief = Belief.gaussian(grid, PRIOR_SIGMA)
     lo, hi = geometry.bounds
-    probes = [runner.station.goal_wrt(), _end_touch_wrt(-lo[0], 0.5 * hi[2])]
+    probes = [runner.station.goal_wrt(), _end_touch_wrt(-lo[0], 0.055)]   # the palm clears the table
     history = []
     for step in range(4):
         wrt = probes[step % 2]

@@ -75,17 +75,17 @@ class ExecutionConfig:
     completes before the fingers close.
     """
 
-    approach_speed_m_s: float = field(default=0.2, metadata={"check": positive})
-    transit_speed_m_s: float = field(default=1.0, metadata={"check": positive})
-    rotation_speed_rad_s: float = field(default=4.0, metadata={"check": positive})
+    approach_speed_m_s: float = field(default=0.1, metadata={"check": positive})
+    transit_speed_m_s: float = field(default=1.5, metadata={"check": positive})
+    rotation_speed_rad_s: float = field(default=6.0, metadata={"check": positive})
     finger_speed_rad_s: float = field(default=3.0, metadata={"check": positive})
     squeeze_rad: float = field(default=0.08, metadata={"check": non_negative})
-    squeeze_time_s: float = field(default=0.25, metadata={"check": non_negative})
+    squeeze_time_s: float = field(default=0.2, metadata={"check": non_negative})
     lift_height_m: float = field(default=0.10, metadata={"check": positive})
-    lift_speed_m_s: float = field(default=0.4, metadata={"check": positive})
-    hold_time_s: float = field(default=0.25, metadata={"check": non_negative})
+    lift_speed_m_s: float = field(default=0.5, metadata={"check": positive})
+    hold_time_s: float = field(default=0.2, metadata={"check": non_negative})
     control_period_s: float = field(default=0.008, metadata={"check": positive})
-    settle_time_s: float = field(default=0.1, metadata={"check": non_negative})
+    settle_time_s: float = field(default=0.05, metadata={"check": non_negative})
     timeout_s: float = field(default=30.0, metadata={"check": positive})
 
 

@@ -550,7 +550,7 @@ WAM_PD_GAINS: dict[str, tuple[float, float]] = {
                                           (200.0, 30.0), (30.0, 2.0), (30.0, 2.0), (10.0, 0.5)])
 }
 GANTRY_PD_GAINS: dict[str, tuple[float, float]] = {
-    **{f"gantry_{a}": (2000.0, 200.0) for a in "xyz"},
+    **{f"gantry_{a}": (20000.0, 600.0) for a in "xyz"},
     **{f"gantry_{a}": (20.0, 2.0) for a in ("yaw", "pitch", "roll")},
 }
 
