@@ -36,7 +36,7 @@ def box_probes():
     lo, hi = geometry.bounds
     probes = [runner.station.goal_wrt(), _end_touch_wrt(-lo[0], 0.055)]   # the palm clears the table
     history = []
-    for step in range(4):
+    for step in range(6):   # a handful: three goal probes and three end touches
         wrt = probes[step % 2]
         run = runner.execute(wrt, belief.X_WO_map(), lift=False)
         assert run.status == "done", run.message

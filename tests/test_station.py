@@ -41,14 +41,17 @@ def test_goal_wrt_at_the_true_pose_succeeds(robot, obj):
 def test_offset_contacts_lie_on_the_true_surface(obj, offset, contact_model):
     """With the object 3 cm off its estimate, every fingertip reading lies on the object's surface at its
     true pose, within the fingertip sensor's stated sigma (point and hydroelastic contact alike)."""
-    runner = StationRunner(_scenario("floating", obj, offset, plant={"contact_model": contact_model}))
+    runner = StationRunner(_scenario("floating", obj, offset, plant={"contact_model": contact_model}),
+                           record_object_trace=True)
     run = runner.execute(runner.station.goal_wrt(), runner.station.X_WO_nominal, lift=False)
     assert run.status == "done", run.message
     readings = [c for c in run.observation.contacts if c.kind == "fingertip_ft"]
     assert readings, "no fingertip felt the object"
-    X_OW = poses.invert(run.X_WO_after)
-    points_O = np.stack([X_OW[:3, :3] @ c.p_W + X_OW[:3, 3] for c in readings])
-    distance = runner.station.object_geometry.signed_distance(points_O)
+    points_O = []
+    for contact in readings:   # the object may move while the fingers close: use its pose at the reading
+        X_OW = poses.invert(runner.X_WO_at(contact.time))
+        points_O.append(X_OW[:3, :3] @ contact.p_W + X_OW[:3, 3])
+    distance = runner.station.object_geometry.signed_distance(np.stack(points_O))
     assert np.all(np.abs(distance) < FINGERTIP_SIGMA_M), dict(zip([c.sensor for c in readings], distance))
 
 

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import EventStatus
 from pydrake.systems.framework import DiagramBuilder
 
 from wrt_drake import poses
@@ -52,7 +53,8 @@ class WrtRun:
 class StationRunner:
     """A station + executor diagram, kept to run several requests (each from the start configuration)."""
 
-    def __init__(self, scenario: Scenario, object_spec: ObjectSpec | None = None, meshcat=None):
+    def __init__(self, scenario: Scenario, object_spec: ObjectSpec | None = None, meshcat=None,
+                 record_object_trace: bool = False):
         builder = DiagramBuilder()
         self.station: Station = build_station(scenario, object_spec=object_spec)
         builder.AddNamedSystem("station", self.station.diagram)
@@ -77,6 +79,13 @@ class StationRunner:
         self.plant_context = self.station.plant.GetMyMutableContextFromRoot(self.context)
         self.executor_context = self.executor.GetMyMutableContextFromRoot(self.context)
         self.source_context = self.request_source.GetMyMutableContextFromRoot(self.context)
+        #: (time, X_WO) after every simulator step, when asked for (tests compare readings with the truth).
+        self.object_trace: list[tuple[float, np.ndarray]] = []
+        if record_object_trace:
+            def monitor(root_context):
+                self.object_trace.append((root_context.get_time(), self.X_WO()))
+                return EventStatus.DidNothing()
+            self.simulator.set_monitor(monitor)
         self.simulator.Initialize()
         self._next_id = 0
         self.scenario = scenario
@@ -84,6 +93,13 @@ class StationRunner:
     def X_WO(self) -> np.ndarray:
         """The object's true pose now (simulation only)."""
         return self.station.plant.EvalBodyPoseInWorld(self.plant_context, self.station.object_body).GetAsMatrix4()
+
+    def X_WO_at(self, t: float) -> np.ndarray:
+        """The object's true pose at time ``t`` from the recorded trace (the last step at or before ``t``)."""
+        if not self.object_trace:
+            raise RuntimeError("build the runner with record_object_trace=True")
+        times = np.array([time for time, _ in self.object_trace])
+        return self.object_trace[max(int(np.searchsorted(times, t + 1e-9)) - 1, 0)][1]
 
     def X_WH(self) -> np.ndarray:
         """The hand's true pose now."""

@@ -121,14 +121,15 @@ def read_sensors(sites: list[SensorSite], forces: dict, X_WB_of, noise: NoiseMod
             n_W = f_net / magnitude
             p_WC = p_WC + rng.normal(0.0, noise.location_sigma, 3) if noise.location_sigma > 0 else p_WC
             n_W = perturb_direction(n_W, noise.normal_sigma, rng)
-            contacts.append(Contact(sensor=site.name, kind=FINGERTIP_FT, p_W=p_WC, n_W=n_W, force=magnitude))
+            contacts.append(Contact(sensor=site.name, kind=FINGERTIP_FT, p_W=p_WC, n_W=n_W, force=magnitude,
+                                    time=time))
         else:
             if magnitude <= noise.pad_threshold:
                 continue
             X_WB = X_WB_of(site.body_index)
             p_WC = X_WB[:3, :3] @ site.p_BC + X_WB[:3, 3]
             n_W = -(X_WB[:3, :3] @ site.n_B)
-            contacts.append(Contact(sensor=site.name, kind=PAD, p_W=p_WC, n_W=n_W))
+            contacts.append(Contact(sensor=site.name, kind=PAD, p_W=p_WC, n_W=n_W, time=time))
     finger_of = {site.name: site.finger for site in sites}
     return TactileFrame(time=time, contacts=tuple(contacts), finger_of=finger_of)
 

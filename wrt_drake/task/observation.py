@@ -24,7 +24,8 @@ class Contact:
     ``kind`` is ``"fingertip_ft"`` (a 6-axis force/torque sensor: the location and normal are estimated
     from the wrench) or ``"pad"`` (a binary pad: modelled at the pad centre with the pad's normal).
     ``p_W`` is the contact location in world, ``n_W`` the unit contact normal pointing out of the object
-    (into the hand), ``force`` the magnitude in newtons (NaN where the sensor cannot measure it).
+    (into the hand), ``force`` the magnitude in newtons (NaN where the sensor cannot measure it), ``time``
+    when it was read (s; NaN if unknown).
     """
 
     sensor: str
@@ -32,18 +33,21 @@ class Contact:
     p_W: np.ndarray
     n_W: np.ndarray
     force: float = float("nan")
+    time: float = float("nan")
 
     def to_dict(self) -> dict:
         return {"sensor": self.sensor, "kind": self.kind, "p_W": [float(v) for v in self.p_W],
                 "n_W": [float(v) for v in self.n_W],
-                "force": None if np.isnan(self.force) else float(self.force)}
+                "force": None if np.isnan(self.force) else float(self.force),
+                "time": None if np.isnan(self.time) else float(self.time)}
 
     @staticmethod
     def from_dict(data: dict) -> "Contact":
-        force = data.get("force")
+        force, time = data.get("force"), data.get("time")
         return Contact(sensor=data["sensor"], kind=data["kind"], p_W=np.asarray(data["p_W"], dtype=float),
                        n_W=np.asarray(data["n_W"], dtype=float),
-                       force=float("nan") if force is None else float(force))
+                       force=float("nan") if force is None else float(force),
+                       time=float("nan") if time is None else float(time))
 
 
 @dataclass(frozen=True)
