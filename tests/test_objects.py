@@ -121,9 +121,10 @@ def test_analytic_volumes_and_masses():
     # four overlapping quarters: their boolean union is the box, exact to the mesh arithmetic (~1e-8)
     assert tea.volume == pytest.approx(0.075 * 0.065 * 0.125, rel=1e-6)
     tob = object_geometry(load_object("toblerone"))
-    assert tob.volume == pytest.approx(np.sqrt(3) / 4 * 0.065**2 * 0.30, rel=1e-6)
-    assert tob.bounds == pytest.approx(np.array([[-0.15, -0.0325, 0], [0.15, 0.0325, 0.065 * np.sqrt(3) / 2]]),
-                                       abs=1e-6)
+    assert tob.volume == pytest.approx(np.sqrt(3) / 4 * 0.065**2 * 0.21, rel=1e-6)
+    # standing on end, the 65 mm side along x and the triangle's 56 mm height along y
+    h = 0.065 * np.sqrt(3) / 2
+    assert tob.bounds == pytest.approx(np.array([[-0.0325, -h / 2, 0], [0.0325, h / 2, 0.21]]), abs=1e-6)
 
 
 def _hand_point(X_OH, z):
