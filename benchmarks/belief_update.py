@@ -72,6 +72,7 @@ def reference_update(belief: Belief, observation, estimator: StateEstimator) -> 
             if len(points) == 0:
                 continue
             depth = max(0.0, -float(model.sdf.distance((points - t) @ R_OW.T).min()))
+            depth = min(depth, config.depth_cap_sigmas * config.sigma_path)
             log_l[j] -= 0.5 * (depth / config.sigma_path) ** 2
         for contact in unique:
             distance, normal_O = model.sdf.distance_and_normal(((contact.p_W - t) @ R_OW.T)[None])

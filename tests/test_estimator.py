@@ -94,9 +94,9 @@ def test_a_no_contact_sweep_removes_the_swept_cells_and_nothing_else(can):
     W = grid.poses().reshape(-1, 3)
     depth = np.array([max(0.0, -_can_sd(points - [w[0], w[1], 0.0]).min()) for w in W]).reshape(grid.shape)
     clear = np.array([_can_sd(points - [w[0], w[1], 0.0]).min() for w in W]).reshape(grid.shape) > 0.003
-    swept = depth > 0.03      # six sigma_p deep: likelihood below exp(-18)
+    swept = depth > 0.03      # well past d_max = 4 sigma_p = 2 cm: the likelihood sits on its floor exp(-8)
     assert swept.any() and clear.any()
-    assert np.all(ratio[swept] < 1e-6)
+    assert ratio[swept] == pytest.approx(np.exp(-8.0), rel=1e-6)
     assert ratio[clear] == pytest.approx(1.0, abs=1e-9)
 
 

@@ -4,8 +4,10 @@ Assumptions (the paper's): no false or missed contacts; the arm motion and each 
 independent aspects; the swept path is independent of the contact readings; contacts are independent.
 For one aspect with swept path ``psi`` and contacts ``c``:
 
-* no contact:  ``P_f(psi, w) = G(d*(psi, w); 0, sigma_p^2)``, with ``d*`` the deepest penetration of the swept
-  hand into the object at the canonical pose ``w_bar``;
+* no contact:  ``P_f(psi, w) = G(min(d*(psi, w), d_max); 0, sigma_p^2)``, with ``d*`` the deepest penetration of
+  the swept hand into the object at the canonical pose ``w_bar``. The clip at ``d_max = 4 sigma_p`` is ours: a
+  likelihood floor (``exp(-8)``) that keeps one surprising sweep from zeroing a pose for good, and lets the
+  penetration search stop as soon as a cell is that deep;
 * contacts:    ``P_f(floor(psi), w) * prod_i G(d_l(l_i, f*); 0, sigma_l^2) G(d_n(n_i, f*); 0, sigma_n^2)``, where
   ``floor(psi)`` is the path minus a short final segment, ``f*`` the object face nearest the contact location
   ``l_i``, ``d_l`` the distance from ``l_i`` to it and ``d_n`` the angle between the sensed normal ``n_i`` and
@@ -23,7 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from wrt_drake.belief.grid import PoseGrid
-from wrt_drake.geometry.hand_points import HAND_REACH_M, finger_links, swept_points
+from wrt_drake.geometry.hand_points import HAND_REACH_M, finger_links
+from wrt_drake.geometry.swept_volume import region_swept_points
 from wrt_drake.geometry.penetration import max_penetration, nearest_face
 from wrt_drake.geometry.sdf import SignedDistanceGrid
 from wrt_drake.task.observation import ARM_ASPECT, Aspect, Contact, Observation
@@ -37,7 +40,7 @@ class InvalidObservation(ValueError):
 class ObservationModelConfig:
     """Sigmas of the observation model (SI units) and how the swept path is sampled.
 
-    ``sigma_path``: ``sigma_p`` of ``P_f``; ``floor_arm_m`` / ``floor_finger_rad``: the final segment dropped from
+    ``sigma_path``: ``sigma_p`` of ``P_f``; ``depth_cap_sigmas``: ``d_max / sigma_p``; ``floor_arm_m`` / ``floor_finger_rad``: the final segment dropped from
     a path that ended on a contact (``floor(psi)``); ``sweep_step_m``: the largest gap between consecutive
     samples of any hand point along the swept path (thin features are never jumped over).
     """
@@ -49,8 +52,8 @@ class ObservationModelConfig:
     pad_sigma_normal: float = float(np.deg2rad(90.0))
     floor_arm_m: float = 0.005
     floor_finger_rad: float = 0.08
-    sweep_step_m: float = 0.003
-    depth_cap_sigmas: float = 6.0
+    sweep_step_m: float = 0.004
+    depth_cap_sigmas: float = 4.0
 
 
 def validate(observation: Observation) -> None:
@@ -109,12 +112,6 @@ class ObservationModel:
         self._radius = float(object_radius)
         self._height = float(object_height)
 
-    def _relevant(self, points_W: np.ndarray, grid: PoseGrid) -> np.ndarray:
-        """Points that can touch the object at some pose of the grid (cheap culling before the kernel)."""
-        reach = self._radius + float(np.hypot(grid.half_extent[0], grid.half_extent[1])) + 0.01
-        d = np.hypot(points_W[:, 0] - grid.center[0], points_W[:, 1] - grid.center[1])
-        return points_W[(d < reach) & (points_W[:, 2] < self._height + 0.01) & (points_W[:, 2] > -0.01)]
-
     def _near_runs(self, X: np.ndarray, grid: PoseGrid) -> list[slice]:
         """Contiguous runs of path samples whose hand could reach the object at some pose of the grid.
 
@@ -139,8 +136,12 @@ class ObservationModel:
         c = self.config
         X, q = floored_path(aspect, c.floor_arm_m, c.floor_finger_rad)
         links = None if aspect.name == ARM_ASPECT else finger_links(int(aspect.name[1]))
-        chunks = [swept_points(X[run], q[run], links=links, max_step=c.sweep_step_m) for run in self._near_runs(X, grid)]
-        return self._relevant(np.concatenate(chunks) if chunks else np.zeros((0, 3)), grid)
+        radius = self._radius + float(np.hypot(grid.half_extent[0], grid.half_extent[1])) + 0.01
+        chunks = [region_swept_points(X[run], q[run], links=links, max_step=c.sweep_step_m,
+                                      center_xy=grid.center[:2], radius=radius, z_max=self._height + 0.01,
+                                      z_min=-0.01)
+                  for run in self._near_runs(X, grid)]
+        return np.concatenate(chunks) if chunks else np.zeros((0, 3))
 
     def path_log_likelihood(self, aspect: Aspect, grid: PoseGrid, active: np.ndarray | None) -> np.ndarray:
         """``log P_f(psi, w) = -d*(psi, w)^2 / (2 sigma_p^2)`` (with ``floor(psi)`` after a contact)."""
@@ -148,9 +149,9 @@ class ObservationModel:
         points = self.swept_points(aspect, grid)
         if len(points) == 0:
             return np.zeros(grid.shape)
-        depth = max_penetration(points, grid.xs, grid.ys, grid.thetas, self.sdf, active=active,
-                                cap=c.depth_cap_sigmas * c.sigma_path)
-        return -0.5 * (depth / c.sigma_path) ** 2
+        cap = c.depth_cap_sigmas * c.sigma_path
+        depth = max_penetration(points, grid.xs, grid.ys, grid.thetas, self.sdf, active=active, cap=cap)
+        return -0.5 * (np.minimum(depth, cap) / c.sigma_path) ** 2
 
     def contact_log_likelihood(self, contacts: list[Contact], grid: PoseGrid) -> np.ndarray:
         """``sum_i log G(d_l(l_i, f*)) + log G(d_n(n_i, f*))`` for the given contacts."""
