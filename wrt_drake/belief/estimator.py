@@ -86,10 +86,14 @@ class StateEstimator:
         validate(observation)
         predicted = self.predict(belief, observation, reorientation)
         active = predicted.p > ACTIVE_FRACTION * predicted.p.max()
-        log_l = self.observation_model.log_likelihood(observation, belief.grid, active=active)
-        log_l = np.where(active, log_l, -np.inf)
-        best = float(log_l[active].max())
-        info = UpdateInfo(log_evidence=0.0, max_log_likelihood=best, active_cells=int(active.sum()))
+        with np.errstate(divide="ignore"):
+            log_prior = np.log(predicted.p)
+        log_l = self.observation_model.log_likelihood(observation, belief.grid, active=active, log_prior=log_prior)
+        best = float(log_l.max())
+        if best < self.mismatch_log_likelihood:  # tempering must see every cell: evaluate without pruning
+            log_l = self.observation_model.log_likelihood(observation, belief.grid, active=active)
+            best = float(log_l.max())
+        info = UpdateInfo(log_evidence=0.0, max_log_likelihood=best, active_cells=int(np.isfinite(log_l).sum()))
         if not np.isfinite(best) or best < self.mismatch_log_likelihood:
             power = 0.0 if not np.isfinite(best) else self.mismatch_log_likelihood / best
             finite = np.where(np.isfinite(log_l), log_l, -np.inf)

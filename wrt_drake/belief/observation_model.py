@@ -32,6 +32,10 @@ from wrt_drake.geometry.sdf import SignedDistanceGrid
 from wrt_drake.task.observation import ARM_ASPECT, Aspect, Contact, Observation
 
 
+#: Cells whose posterior is provably below exp(-PRUNE_LOG_RATIO) of the best cell's are not evaluated further.
+PRUNE_LOG_RATIO = 40.0
+
+
 class InvalidObservation(ValueError):
     """An observation that cannot be used (NaN or infinite readings, malformed paths)."""
 
@@ -168,11 +172,26 @@ class ObservationModel:
         sigma_n = np.where(is_tip, c.fingertip_sigma_normal, c.pad_sigma_normal)
         return (-0.5 * (distance / sigma_l) ** 2 - 0.5 * (angle / sigma_n) ** 2).sum(axis=-1)
 
-    def log_likelihood(self, observation: Observation, grid: PoseGrid, active: np.ndarray | None = None) -> np.ndarray:
-        """``log Pr(o | w, a)`` for every cell (cells with ``active`` False may hold any value)."""
+    def log_likelihood(self, observation: Observation, grid: PoseGrid, active: np.ndarray | None = None,
+                       log_prior: np.ndarray | None = None) -> np.ndarray:
+        """``log Pr(o | w, a)`` for every cell; cells with ``active`` False hold ``-inf``.
+
+        With ``log_prior`` (the log of the predicted belief) the terms are added cheapest first (contacts,
+        then the arm's sweep, then each finger's) and a cell is dropped as soon as its posterior is provably
+        below ``exp(-PRUNE_LOG_RATIO)`` times the best cell's: every sweep term lies in
+        ``[-d_max^2 / 2 sigma_p^2, 0]``, so a cell more than ``PRUNE_LOG_RATIO`` plus that much per remaining
+        term below the best can never catch up. Dropped cells' posterior is below ``exp(-40)`` of the MAP's;
+        the result is otherwise exact.
+        """
         validate(observation)
-        total = np.zeros(grid.shape)
-        for aspect in observation.aspects:
+        active = np.ones(grid.shape, dtype=bool) if active is None else active.copy()
+        total = self.contact_log_likelihood([c for _, c in unique_contacts(observation)], grid)
+        floor = 0.5 * self.config.depth_cap_sigmas ** 2
+        aspects = list(observation.aspects)
+        for index, aspect in enumerate(aspects):
+            if log_prior is not None:
+                score = np.where(active, log_prior + total, -np.inf)
+                remaining = len(aspects) - index
+                active &= score >= score.max() - PRUNE_LOG_RATIO - remaining * floor
             total += self.path_log_likelihood(aspect, grid, active)
-        total += self.contact_log_likelihood([c for _, c in unique_contacts(observation)], grid)
-        return total
+        return np.where(active, total, -np.inf)

@@ -162,6 +162,30 @@ def rotate_about_com(grid: PoseGrid, com_O: np.ndarray, delta_theta: float) -> n
     return out
 
 
+@numba.njit(cache=True, parallel=True)
+def _theta_mix(p, centres, thetas, inv_sigma):
+    """``q[i, j, c] = sum_k p[i, j, k] G(wrap(theta_c - centres[i, j, k])) / Z_ijk`` (one 1-D Gaussian per cell)."""
+    nx, ny, nt = p.shape
+    nc = thetas.shape[0]
+    q = np.zeros((nx, ny, nc))
+    for i in numba.prange(nx):
+        w = np.empty(nc)
+        for j in range(ny):
+            for k in range(nt):
+                mass = p[i, j, k]
+                if mass == 0.0:
+                    continue
+                total = 0.0
+                for c in range(nc):
+                    d = thetas[c] - centres[i, j, k]
+                    d = (d + np.pi) % (2 * np.pi) - np.pi
+                    w[c] = np.exp(-0.5 * (d * inv_sigma) ** 2)
+                    total += w[c]
+                for c in range(nc):
+                    q[i, j, c] += mass * w[c] / total
+    return q
+
+
 def bump_blur(p: np.ndarray, grid: PoseGrid, targets: np.ndarray, sigma: float) -> np.ndarray:
     """``sum_i p_i G(d_p(bump(w_i), w_j); 0, sigma^2) / Z_i``, exactly.
 
@@ -173,11 +197,8 @@ def bump_blur(p: np.ndarray, grid: PoseGrid, targets: np.ndarray, sigma: float) 
     shift = targets[0, 0, 0, :2] - grid.pose((0, 0, 0))[:2]
     Mx = _gaussian_matrix(grid.xs + shift[0], grid.xs, sigma, None)
     My = _gaussian_matrix(grid.ys + shift[1], grid.ys, sigma, None)
-    d = targets[..., 2][..., None] - grid.thetas
-    d = (d + np.pi) % (2 * np.pi) - np.pi
-    T = np.exp(-0.5 * (d * (POSE_METRIC_M_PER_RAD / sigma)) ** 2)
-    T /= T.sum(axis=-1, keepdims=True)
-    q = np.einsum("ijk,ijkc->ijc", p, T)
+    q = _theta_mix(np.ascontiguousarray(p), np.ascontiguousarray(targets[..., 2]), grid.thetas,
+                   POSE_METRIC_M_PER_RAD / sigma)
     out = np.tensordot(Mx, q, axes=(0, 0))
     out = np.tensordot(My, out, axes=(0, 1)).transpose(1, 0, 2)
     return out

@@ -63,9 +63,11 @@ def resample_path(X_WH_path: np.ndarray, hand_q_path: np.ndarray, max_step: floa
 
 
 @numba.njit(cache=True)
-def _mark(points_B, link_of_point, X_WB, cx, cy, radius, z_max, lo, voxel, shape, occupied):
+def _mark(points_B, link_of_point, X_WB, cx, cy, radius, z_max, lo, voxel, shape, occupied, found):
+    """Mark the voxels the points visit; append each newly marked voxel's index to ``found``."""
     K = X_WB.shape[0]
     r2 = radius * radius
+    count = 0
     for k in range(K):
         for n in range(points_B.shape[0]):
             X = X_WB[k, link_of_point[n]]
@@ -78,8 +80,14 @@ def _mark(points_B, link_of_point, X_WB, cx, cy, radius, z_max, lo, voxel, shape
             i = int((x - lo[0]) / voxel)
             j = int((y - lo[1]) / voxel)
             m = int((z - lo[2]) / voxel)
-            if 0 <= i < shape[0] and 0 <= j < shape[1] and 0 <= m < shape[2]:
+            if 0 <= i < shape[0] and 0 <= j < shape[1] and 0 <= m < shape[2] and not occupied[i, j, m]:
                 occupied[i, j, m] = True
+                if count < found.shape[0]:
+                    found[count, 0] = i
+                    found[count, 1] = j
+                    found[count, 2] = m
+                count += 1
+    return count
 
 
 def region_swept_points(X_WH_path: np.ndarray, hand_q_path: np.ndarray, links=None, max_step: float = 0.003,
@@ -97,6 +105,10 @@ def region_swept_points(X_WH_path: np.ndarray, hand_q_path: np.ndarray, links=No
     lo = np.array([center_xy[0] - radius, center_xy[1] - radius, z_min])
     shape = np.ceil((np.array([2 * radius, 2 * radius, z_max - z_min])) / max_step).astype(np.int64) + 1
     occupied = np.zeros(tuple(shape), dtype=np.bool_)
-    _mark(points_B, link_of_point, np.ascontiguousarray(X_WB), float(center_xy[0]), float(center_xy[1]),
-          float(radius), float(z_max), lo, float(max_step), shape, occupied)
-    return lo + (np.argwhere(occupied) + 0.5) * max_step
+    found = np.empty((min(int(np.prod(shape)), 200_000), 3), dtype=np.int64)
+    args = (points_B, link_of_point, np.ascontiguousarray(X_WB), float(center_xy[0]), float(center_xy[1]),
+            float(radius), float(z_max), lo, float(max_step), shape)
+    count = _mark(*args, occupied, found)
+    if count > len(found):  # rare: more voxels than the buffer; take them from the occupancy grid
+        return lo + (np.argwhere(occupied) + 0.5) * max_step
+    return lo + (found[:count] + 0.5) * max_step
