@@ -5,6 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from wrt_drake.cli import main as cli_main
@@ -94,3 +95,17 @@ def test_objects_command_lists_the_ten_objects(capsys):
     can = next(row for row in rows if row["name"] == "can")
     assert can["symmetric"] is True and can["goal_tolerance"]["theta_deg"] is None
     assert can["size_m"][2] == pytest.approx(0.122, abs=0.002)
+
+
+def test_the_belief_section_builds_the_papers_initial_belief():
+    from wrt_drake.belief.grid import initial_belief
+
+    scenario = scenario_from_dict({"nominal_pose": {"x_m": 0.1, "y_m": -0.05, "theta_deg": 30.0},
+                                   "belief": {"uncertainty": "high", "shape": [21, 19, 15]}})
+    belief = initial_belief(scenario.nominal_pose.as_vector(), scenario.belief.sigma(), scenario.belief.shape,
+                            scenario.belief.num_sigma)
+    assert belief.grid.shape == (21, 19, 15)
+    assert belief.map_pose() == pytest.approx([0.1, -0.05, np.deg2rad(30.0)], abs=1e-9)
+    assert belief.grid.half_extent == pytest.approx((0.15, 0.15, np.deg2rad(90.0)))
+    with pytest.raises(ConfigError, match="belief.uncertainty: must be one of low, high"):
+        scenario_from_dict({"belief": {"uncertainty": "medium"}})

@@ -89,6 +89,29 @@ class ExecutionConfig:
     timeout_s: float = field(default=30.0, metadata={"check": positive})
 
 
+#: The paper's initial uncertainty levels, standard deviations in x (m), y (m), theta (deg).
+UNCERTAINTY_LEVELS = {"low": (0.01, 0.01, 3.0), "high": (0.05, 0.05, 30.0)}
+
+
+@dataclass
+class BeliefConfig:
+    """The estimator's pose grid and initial belief.
+
+    ``uncertainty``: the paper's initial Gaussian, ``low`` (1 cm, 1 cm, 3 deg) or ``high`` (5 cm, 5 cm,
+    30 deg), centred on the nominal pose; ``shape``: grid cells in x, y, theta; ``num_sigma``: the grid spans
+    this many standard deviations each way (theta capped at the full circle, where it wraps).
+    """
+
+    uncertainty: str = field(default="low", metadata={"choices": tuple(UNCERTAINTY_LEVELS)})
+    shape: tuple[int, int, int] = (31, 31, 25)
+    num_sigma: float = field(default=3.0, metadata={"check": positive})
+
+    def sigma(self) -> tuple[float, float, float]:
+        """Standard deviations (m, m, rad)."""
+        sx, sy, st = UNCERTAINTY_LEVELS[self.uncertainty]
+        return sx, sy, float(np.deg2rad(st))
+
+
 @dataclass
 class Scenario:
     """One station and one episode.
@@ -97,7 +120,8 @@ class Scenario:
     hand on its flange). ``object``: an object name from ``models/objects`` (see ``wrt-drake objects``), or
     ``object_file``: a path to a user's object YAML. ``nominal_pose``: the initial pose estimate (where the
     WRTs are instantiated); ``true_pose``: where the object really is (defaults to the nominal pose).
-    ``wam_base``: the WAM base position in world (m). ``hardware``/``lcm_url``: run against a real robot.
+    ``belief``: the estimator's grid and initial uncertainty. ``wam_base``: the WAM base position in world (m).
+    ``hardware``/``lcm_url``: run against a real robot.
     """
 
     robot: str = field(default="floating", metadata={"choices": ROBOTS})
@@ -109,6 +133,7 @@ class Scenario:
     plant: PlantConfig = field(default_factory=PlantConfig)
     sensors: SensorConfig = field(default_factory=SensorConfig)
     execution: ExecutionConfig = field(default_factory=ExecutionConfig)
+    belief: BeliefConfig = field(default_factory=BeliefConfig)
     wam_base: tuple[float, float, float] = (-0.75, 0.0, 0.0)
     hardware: bool = False
     lcm_url: str = "memq://"

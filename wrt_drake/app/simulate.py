@@ -102,6 +102,8 @@ def main(args) -> int:
             print(f"Meshcat: {meshcat.web_url()}", file=sys.stderr)
     start = time.perf_counter()
     runner = StationRunner(scenario, meshcat=meshcat)
+    if args.meshcat:
+        runner.simulator.set_target_realtime_rate(1.0)   # watchable live
     if runner.visualizer is not None and args.html:
         runner.visualizer.StartRecording()
     run = runner.execute(runner.station.goal_wrt(), runner.station.X_WO_nominal, lift=True)
@@ -116,4 +118,9 @@ def main(args) -> int:
         print_human(summary)
         if args.html:
             print(f"  replay saved to {summary['html']}")
+    if args.meshcat and sys.stdin.isatty():
+        try:
+            input(f"Meshcat still serving at {meshcat.web_url()}; press Enter to exit. ")
+        except (EOFError, KeyboardInterrupt):
+            pass
     return 0 if summary["success"] else 1

@@ -194,3 +194,9 @@ class Belief:
         mean, var = self.mean(), self.variance()
         return {"map_pose": self.map_pose().tolist(), "map_probability": float(self.p.max()),
                 "mean": mean.tolist(), "std": np.sqrt(var).tolist(), "entropy": self.entropy()}
+
+
+def initial_belief(center, sigma, shape=DEFAULT_SHAPE, num_sigma: float = 3.0) -> Belief:
+    """The paper's initial belief: a discretised Gaussian about ``center`` with standard deviations ``sigma``
+    on a grid of ``num_sigma`` standard deviations each way."""
+    return Belief.gaussian(PoseGrid.around(center, sigma, shape=shape, num_sigma=num_sigma), sigma, mean=center)
