@@ -14,9 +14,9 @@ $(STAMP): pyproject.toml
 
 install: $(STAMP)
 
-## demo: one simulated episode, headless: the floating BarrettHand grasps the can, 3 cm off its estimate.
+## demo: one simulated episode, headless: the floating BarrettHand grasps the can, 2 cm off its estimate.
 demo: $(STAMP)
-	$(VENV)/bin/wrt-drake simulate --object can --offset 0.0 0.03 0
+	$(VENV)/bin/wrt-drake simulate --object can --offset 0.0 0.02 0
 
 ## test: the whole test suite.
 test: $(STAMP)

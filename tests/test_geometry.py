@@ -3,6 +3,8 @@
 import time
 
 import numpy as np
+
+from wrt_drake import poses
 import pytest
 import trimesh
 from scipy.spatial import cKDTree
@@ -205,7 +207,7 @@ def test_culling_and_tree_never_change_the_result(cache):
     geom, g = grid("giant_tea_cup", cache)
     rng = np.random.default_rng(5)
     # a realistic cloud: the hand swept through the cup, plus points far away that culling removes
-    X0 = B.transform(B.rot_y(np.pi / 2), (-0.25, 0.0, 0.06))
+    X0 = poses.transform(poses.rotation_y(np.pi / 2), (-0.25, 0.0, 0.06))
     X1 = X0.copy()
     X1[0, 3] = 0.05
     pts = hp.swept_points(np.stack([X0, X1]), np.zeros((2, 8)), max_step=0.004)
@@ -299,7 +301,7 @@ def test_forward_kinematics_matches_barrett():
 
 
 def test_hand_points_world_on_placed_primitives():
-    X_WH = B.transform(B.rot_z(0.3) @ B.rot_y(-1.2), (0.1, -0.2, 0.3))
+    X_WH = poses.transform(poses.rotation_z(0.3) @ poses.rotation_y(-1.2), (0.1, -0.2, 0.3))
     q = np.array([0.4, 0.4, 1.0, 0.33, 0.5, 0.17, 1.5, 0.5])
     for links in (None, hp.finger_links(2)):
         p_W = hp.hand_points_W(X_WH, q, links)
@@ -312,7 +314,7 @@ def test_hand_points_world_on_placed_primitives():
                 X_HB = np.eye(4)
             elif name.endswith("knuckle_link"):
                 i = int(name[1])
-                X_HB = B.X_HN[i] @ B.transform(B.rot_z(B.SPREAD_SIGN[i] * q[JOINT_NAMES.index(f"f{i}_spread")]))
+                X_HB = B.X_HN[i] @ poses.transform(poses.rotation_z(B.SPREAD_SIGN[i] * q[JOINT_NAMES.index(f"f{i}_spread")]))
             else:
                 ref = B.hand_finger_poses(q_dict(q), int(name[1]))
                 X_HB = ref["I"] if "inner" in name else ref["T"]
@@ -324,8 +326,8 @@ def test_hand_points_world_on_placed_primitives():
 
 
 def test_swept_points_spacing_and_dedup():
-    X0 = B.transform(B.rot_y(np.pi / 2), (-0.3, 0.0, 0.1))
-    X1 = B.transform(B.rot_z(0.8) @ B.rot_y(np.pi / 2), (-0.1, 0.05, 0.1))
+    X0 = poses.transform(poses.rotation_y(np.pi / 2), (-0.3, 0.0, 0.1))
+    X1 = poses.transform(poses.rotation_z(0.8) @ poses.rotation_y(np.pi / 2), (-0.1, 0.05, 0.1))
     q0 = np.zeros(8)
     q1 = np.array([0.5, 0.5, 1.2, 0.4, 1.2, 0.4, 1.2, 0.4])
     step = 0.004

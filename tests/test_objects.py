@@ -25,7 +25,7 @@ from wrt_drake.objects import (
     object_sdf,
 )
 from wrt_drake.objects import geometry as geometry_module
-from wrt_drake.objects.spec import rpy_matrix
+from wrt_drake.poses import rotation_rpy
 
 EXAMPLE = object_dir() / "examples" / "l_block.yaml"
 PAPER_OBJECTS = {"can", "cup", "tea_box", "box", "cooler", "giant_tea_cup", "brita_pitcher", "power_drill"}
@@ -361,7 +361,7 @@ def test_rpy_convention_matches_drake():
     pydrake_math = pytest.importorskip("pydrake.math")
     rpy = np.radians([20.0, -35.0, 110.0])
     drake = pydrake_math.RollPitchYaw(rpy).ToRotationMatrix().matrix()
-    assert np.allclose(rpy_matrix(rpy), drake)
+    assert np.allclose(rotation_rpy(*rpy), drake)
 
 
 # ----------------------------------------------------------------------------------------------

@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+from wrt_drake import poses
 import pytest
 from pydrake.geometry import SceneGraph
 from pydrake.math import RigidTransform, RollPitchYaw
@@ -131,11 +133,11 @@ def test_wam_fk_matches_dh(arm_and_hand):
 def test_wam_fk_known_values():
     # Straight up: hand 0.346 + 0.55 + 0.30 + 0.06 above the base, aligned with it.
     np.testing.assert_allclose(B.wam_forward_kinematics(np.zeros(7)),
-                               B.transform(p=(0, 0, 1.256)), atol=1e-12)
+                               poses.transform(p=(0, 0, 1.256)), atol=1e-12)
     # J1 rotates everything about base z.
     X = B.wam_forward_kinematics([0.7, 0.5, 0, 1.0, 0, 0, 0])
     X0 = B.wam_forward_kinematics([0.0, 0.5, 0, 1.0, 0, 0, 0])
-    np.testing.assert_allclose(X, B.transform(B.rot_z(0.7)) @ X0, atol=1e-12)
+    np.testing.assert_allclose(X, poses.transform(poses.rotation_z(0.7)) @ X0, atol=1e-12)
 
 
 def test_wam_limits_equal_spec(arm_and_hand):

@@ -34,11 +34,13 @@ def rotation_rpy(roll: float, pitch: float, yaw: float) -> np.ndarray:
 
 
 def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
-    """Inverse of :func:`rotation_rpy`: (roll, pitch, yaw), pitch in [-pi/2, pi/2]."""
-    pitch = np.arcsin(np.clip(-R[2, 0], -1.0, 1.0))
-    roll = np.arctan2(R[2, 1], R[2, 2])
-    yaw = np.arctan2(R[1, 0], R[0, 0])
-    return np.array([roll, pitch, yaw])
+    """Inverse of :func:`rotation_rpy`: (roll, pitch, yaw), pitch in [-pi/2, pi/2]; at gimbal lock
+    (pitch = +-pi/2) roll is 0 and the rotation about z goes into yaw."""
+    R = np.asarray(R, dtype=float)
+    pitch = np.arctan2(-R[2, 0], np.hypot(R[0, 0], R[1, 0]))
+    if abs(np.cos(pitch)) < 1e-12:
+        return np.array([0.0, pitch, np.arctan2(-R[0, 1], R[1, 1])])
+    return np.array([np.arctan2(R[2, 1], R[2, 2]), pitch, np.arctan2(R[1, 0], R[0, 0])])
 
 
 def transform(R: np.ndarray | None = None, p: np.ndarray | None = None) -> np.ndarray:

@@ -29,7 +29,8 @@ import numpy as np
 import trimesh
 
 from wrt_drake.cache import atomic_write_text, cache_key, cache_path
-from wrt_drake.objects.spec import ObjectSpec, ObjectSpecError, Piece, rpy_matrix
+from wrt_drake import poses
+from wrt_drake.objects.spec import ObjectSpec, ObjectSpecError, Piece
 
 CIRCLE_SECTIONS = 64          # facets used to mesh cylinders and capsules
 SPHERE_SUBDIVISIONS = 4       # icosphere level used to mesh spheres
@@ -256,7 +257,7 @@ def _resting_transform(spec: ObjectSpec, mesh: trimesh.Trimesh) -> np.ndarray:
                 f"{spec.source.name if spec.source else spec.name}: pieces: the lowest point is at "
                 f"z = {low:.4f} m, not 0; move the pieces or add a `resting:` block to place them")
         return X
-    X[:3, :3] = rpy_matrix(np.radians(spec.resting.rpy_deg))
+    X[:3, :3] = poses.rotation_rpy(*np.radians(spec.resting.rpy_deg))
     turned = mesh.copy().apply_transform(X)
     centre = turned.center_mass if spec.resting.origin == "centroid" else turned.bounds.mean(axis=0)
     X[:3, 3] = [-centre[0], -centre[1], -turned.bounds[0, 2]]

@@ -15,7 +15,8 @@ import numpy as np
 
 from wrt_drake.contact_properties import HUNT_CROSSLEY_DISSIPATION_S_PER_M, POINT_CONTACT_STIFFNESS_N_PER_M
 from wrt_drake.objects.geometry import ObjectGeometry, Shape
-from wrt_drake.objects.spec import ObjectSpec, matrix_rpy
+from wrt_drake import poses
+from wrt_drake.objects.spec import ObjectSpec
 
 VISUAL_RGBA = (0.75, 0.45, 0.2, 1.0)
 
@@ -26,7 +27,7 @@ def _num(x: float) -> str:
 
 
 def _pose(X: np.ndarray) -> str:
-    rpy = matrix_rpy(X[:3, :3])
+    rpy = poses.rpy_from_rotation(X[:3, :3])
     return " ".join(_num(v) for v in (*X[:3, 3], *rpy))
 
 

@@ -18,6 +18,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from wrt_drake import poses
 import yaml
 
 PRIMITIVE_KINDS = ("box", "cylinder", "sphere", "capsule")
@@ -46,29 +48,6 @@ def object_dir() -> Path:
 # Rigid transforms (Drake / SDFormat roll-pitch-yaw convention: R = Rz(yaw) Ry(pitch) Rx(roll)).
 
 
-def rpy_matrix(rpy_rad: Any) -> np.ndarray:
-    """3x3 rotation for fixed-axis roll, pitch, yaw (radians) about x, then y, then z."""
-    r, p, y = (float(a) for a in rpy_rad)
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
-    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
-    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
-    return rz @ ry @ rx
-
-
-def matrix_rpy(rotation: np.ndarray) -> tuple[float, float, float]:
-    """Inverse of :func:`rpy_matrix` (radians); pitch in [-pi/2, pi/2]."""
-    r = np.asarray(rotation, dtype=float)
-    pitch = math.asin(max(-1.0, min(1.0, -r[2, 0])))
-    if abs(r[2, 0]) < 1.0 - 1e-12:
-        roll = math.atan2(r[2, 1], r[2, 2])
-        yaw = math.atan2(r[1, 0], r[0, 0])
-    else:  # gimbal lock: put everything in yaw
-        roll = 0.0
-        yaw = math.atan2(-r[0, 1], r[1, 1])
-    return roll, pitch, yaw
-
-
 @dataclass(frozen=True)
 class Pose:
     """A pose given in YAML as ``xyz_m`` (metres) and ``rpy_deg`` (degrees, Drake's RPY convention)."""
@@ -79,7 +58,7 @@ class Pose:
     def matrix(self) -> np.ndarray:
         """The 4x4 homogeneous transform."""
         t = np.eye(4)
-        t[:3, :3] = rpy_matrix(np.radians(self.rpy_deg))
+        t[:3, :3] = poses.rotation_rpy(*np.radians(self.rpy_deg))
         t[:3, 3] = self.xyz_m
         return t
 

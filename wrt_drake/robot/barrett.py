@@ -27,51 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-# --------------------------------------------------------------------------------------------
-# Small rigid-transform helpers (4x4 homogeneous matrices).
-# --------------------------------------------------------------------------------------------
-
-
-def rot_x(a: float) -> np.ndarray:
-    """3x3 rotation about x by angle ``a``."""
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
-
-
-def rot_y(a: float) -> np.ndarray:
-    """3x3 rotation about y by angle ``a``."""
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
-
-
-def rot_z(a: float) -> np.ndarray:
-    """3x3 rotation about z by angle ``a``."""
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def transform(R: np.ndarray | None = None, p=(0.0, 0.0, 0.0)) -> np.ndarray:
-    """4x4 homogeneous transform from a rotation ``R`` (default identity) and translation ``p``."""
-    X = np.eye(4)
-    if R is not None:
-        X[:3, :3] = R
-    X[:3, 3] = p
-    return X
-
-
-def rpy_to_R(rpy) -> np.ndarray:
-    """SDFormat/Drake roll-pitch-yaw to rotation: R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    r, p, y = rpy
-    return rot_z(y) @ rot_y(p) @ rot_x(r)
-
-
-def R_to_rpy(R: np.ndarray) -> np.ndarray:
-    """Inverse of :func:`rpy_to_R` (pitch in [-pi/2, pi/2])."""
-    pitch = math.atan2(-R[2, 0], math.hypot(R[0, 0], R[1, 0]))
-    if abs(math.cos(pitch)) < 1e-12:  # gimbal lock: put everything in yaw
-        return np.array([0.0, pitch, math.atan2(-R[0, 1], R[1, 1])])
-    return np.array([math.atan2(R[2, 1], R[2, 2]), pitch, math.atan2(R[1, 0], R[0, 0])])
-
+from wrt_drake import poses
 
 # --------------------------------------------------------------------------------------------
 # WAM 7-DOF arm.
@@ -92,10 +48,10 @@ class DHRow:
     def transform(self, theta: float) -> np.ndarray:
         """X_{i-1,i}(theta): pose of DH frame i in DH frame i-1."""
         return (
-            transform(rot_z(theta))
-            @ transform(p=(0.0, 0.0, self.d))
-            @ transform(p=(self.a, 0.0, 0.0))
-            @ transform(rot_x(self.alpha))
+            poses.transform(poses.rotation_z(theta))
+            @ poses.transform(p=(0.0, 0.0, self.d))
+            @ poses.transform(p=(self.a, 0.0, 0.0))
+            @ poses.transform(poses.rotation_x(self.alpha))
         )
 
 
@@ -145,10 +101,10 @@ HAND_MOUNT_YAW = 0.0
 HAND_MOUNT_OFFSET = 0.0
 
 #: X_7H: pose of the hand frame H in the flange (DH frame 7 == wam_link_7 body) frame.
-X_7H = transform(rot_z(HAND_MOUNT_YAW), (0.0, 0.0, HAND_MOUNT_OFFSET))
+X_7H = poses.transform(poses.rotation_z(HAND_MOUNT_YAW), (0.0, 0.0, HAND_MOUNT_OFFSET))
 
 #: X_B0: pose of DH frame 0 (shoulder) in the base body frame.
-X_B0 = transform(p=(0.0, 0.0, WAM_SHOULDER_HEIGHT))
+X_B0 = poses.transform(p=(0.0, 0.0, WAM_SHOULDER_HEIGHT))
 
 
 def wam_link_poses(q) -> list[np.ndarray]:
@@ -273,21 +229,21 @@ HAND_OPEN_Q = {name: 0.0 for name in HAND_JOINT_NAMES}
 #    centreline leaves J3 along (cos b, sin b, 0)_T with b = FINGERTIP_BEND.
 
 #: X_HN for F1/F2 at spread 0.
-X_HN = {i: transform(rot_z(-math.pi / 2), (SPREAD_AXIS_X[i], 0.0, SPREAD_AXIS_Z)) for i in (1, 2)}
+X_HN = {i: poses.transform(poses.rotation_z(-math.pi / 2), (SPREAD_AXIS_X[i], 0.0, SPREAD_AXIS_Z)) for i in (1, 2)}
 #: X_NI (F1/F2): J2 axis 50 mm out and INNER_AXIS_Z - SPREAD_AXIS_Z up; R_NI = Rx(pi/2).
-X_NI = transform(rot_x(math.pi / 2), (KNUCKLE_LENGTH, 0.0, INNER_AXIS_Z - SPREAD_AXIS_Z))
+X_NI = poses.transform(poses.rotation_x(math.pi / 2), (KNUCKLE_LENGTH, 0.0, INNER_AXIS_Z - SPREAD_AXIS_Z))
 #: X_HI for F3 (fixed knuckle): x_I = +y_H, y_I = +z_H, z_I = +x_H.
-X_HI3 = transform(np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]),
+X_HI3 = poses.transform(np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]),
                   (0.0, F3_AXIS_Y, INNER_AXIS_Z))
 #: X_IT: fingertip joint frame in the inner-link frame.
-X_IT = transform(p=(INNER_LINK_LENGTH, 0.0, 0.0))
+X_IT = poses.transform(p=(INNER_LINK_LENGTH, 0.0, 0.0))
 #: Unit direction of the fingertip centreline and its palm-side normal, in T.
 TIP_DIR_T = np.array([math.cos(FINGERTIP_BEND), math.sin(FINGERTIP_BEND), 0.0])
 TIP_NORMAL_T = np.array([-math.sin(FINGERTIP_BEND), math.cos(FINGERTIP_BEND), 0.0])
 #: X_T,tip: frame ``f{i}_tip_frame`` at the fingertip end (x along the centreline, y palm-side).
-X_T_TIP = transform(rot_z(FINGERTIP_BEND), FINGERTIP_LENGTH * TIP_DIR_T)
+X_T_TIP = poses.transform(poses.rotation_z(FINGERTIP_BEND), FINGERTIP_LENGTH * TIP_DIR_T)
 #: X_T,ft: the 6-axis F/T sensor site ``f{i}_ft_sensor`` on the J3 axis (axes as the tip frame).
-X_T_FT = transform(rot_z(FINGERTIP_BEND))
+X_T_FT = poses.transform(poses.rotation_z(FINGERTIP_BEND))
 
 
 def hand_finger_poses(q: dict | None = None, finger: int = 3) -> dict[str, np.ndarray]:
@@ -299,11 +255,11 @@ def hand_finger_poses(q: dict | None = None, finger: int = 3) -> dict[str, np.nd
     q = q or {}
     if finger in (1, 2):
         s = q.get(spread_joint(finger), 0.0)
-        X_HI = X_HN[finger] @ transform(rot_z(SPREAD_SIGN[finger] * s)) @ X_NI
+        X_HI = X_HN[finger] @ poses.transform(poses.rotation_z(SPREAD_SIGN[finger] * s)) @ X_NI
     else:
         X_HI = X_HI3
-    X_HI = X_HI @ transform(rot_z(q.get(inner_joint(finger), 0.0)))
-    X_HT = X_HI @ X_IT @ transform(rot_z(q.get(tip_joint(finger), 0.0)))
+    X_HI = X_HI @ poses.transform(poses.rotation_z(q.get(inner_joint(finger), 0.0)))
+    X_HT = X_HI @ X_IT @ poses.transform(poses.rotation_z(q.get(tip_joint(finger), 0.0)))
     return {"I": X_HI, "T": X_HT, "tip": X_HT @ X_T_TIP}
 
 
@@ -380,38 +336,38 @@ def _hand_primitives() -> list[Primitive]:
     zc = PALM_SURFACE_Z - PALM_PAD_THICKNESS
     prims = [
         Primitive("unsensed_palm", HAND_PALM_BODY, "cylinder", (PALM_RADIUS, zc),
-                  transform(p=(0, 0, zc / 2)), HAND_COLOR),
+                  poses.transform(p=(0, 0, zc / 2)), HAND_COLOR),
         Primitive("palm_pad", HAND_PALM_BODY, "cylinder", (PALM_RADIUS, PALM_PAD_THICKNESS),
-                  transform(p=(0, 0, zc + PALM_PAD_THICKNESS / 2)), PAD_COLOR),
+                  poses.transform(p=(0, 0, zc + PALM_PAD_THICKNESS / 2)), PAD_COLOR),
         # F3's fixed knuckle block, below its J2 axis at the +y rim of the palm.
         Primitive("unsensed_f3_knuckle", HAND_PALM_BODY, "box", (0.024, 0.022, 0.030),
-                  transform(p=(0, F3_AXIS_Y - 0.004, INNER_AXIS_Z - 0.020)), HAND_COLOR),
+                  poses.transform(p=(0, F3_AXIS_Y - 0.004, INNER_AXIS_Z - 0.020)), HAND_COLOR),
     ]
     for i in FINGERS:
         if i in (1, 2):
             # Knuckle: from the spread axis out to just past the J2 axis, below it.
             prims.append(Primitive(f"unsensed_f{i}_knuckle", knuckle_body(i), "box",
-                                   (0.056, 0.024, 0.030), transform(p=(0.030, 0, 0.014)),
+                                   (0.056, 0.024, 0.030), poses.transform(p=(0.030, 0, 0.014)),
                                    HAND_COLOR))
         b = inner_body(i)
         xc = INNER_LINK_LENGTH / 2
         prims += [
             Primitive(f"unsensed_f{i}_inner_link", b, "box", (L, core_t, W),
-                      transform(p=(xc, 0, 0)), HAND_COLOR),
+                      poses.transform(p=(xc, 0, 0)), HAND_COLOR),
             Primitive(f"f{i}_inner_pad", b, "box", (INNER_LINK_LENGTH, PAD_THICKNESS, W),
-                      transform(p=(xc, (core_t + PAD_THICKNESS) / 2, 0)), PAD_COLOR),
+                      poses.transform(p=(xc, (core_t + PAD_THICKNESS) / 2, 0)), PAD_COLOR),
             Primitive(f"f{i}_back_pad", b, "box", (INNER_LINK_LENGTH, PAD_THICKNESS, W),
-                      transform(p=(xc, -(core_t + PAD_THICKNESS) / 2, 0)), PAD_COLOR),
+                      poses.transform(p=(xc, -(core_t + PAD_THICKNESS) / 2, 0)), PAD_COLOR),
         ]
         r = FINGERTIP_THICKNESS / 2
         box_len = FINGERTIP_REACH - r
         prims += [
             Primitive(f"f{i}_tip_ft", tip_body(i), "box",
                       (box_len, FINGERTIP_THICKNESS, FINGERTIP_WIDTH),
-                      transform(rot_z(FINGERTIP_BEND), box_len / 2 * TIP_DIR_T), FT_COLOR),
+                      poses.transform(poses.rotation_z(FINGERTIP_BEND), box_len / 2 * TIP_DIR_T), FT_COLOR),
             # Rounded end: cylinder along the joint axis so the tip reaches FINGERTIP_REACH.
             Primitive(f"f{i}_tip_ft_end", tip_body(i), "cylinder", (r, FINGERTIP_WIDTH),
-                      transform(p=box_len * TIP_DIR_T), FT_COLOR),
+                      poses.transform(p=box_len * TIP_DIR_T), FT_COLOR),
         ]
     return prims
 
@@ -423,8 +379,8 @@ def _wam_primitives() -> list[Primitive]:
     """Collision primitives of the WAM: written in the base frame at q = 0 (arm straight up,
     DH frames 2,4,6,7 aligned with the base), then re-expressed in each link's DH frame."""
     h = WAM_SHOULDER_HEIGHT
-    ry = transform(rot_x(math.pi / 2))  # cylinder axis along base y
-    zc = lambda z, R=None: transform(R, (0, 0, z))  # noqa: E731
+    ry = poses.transform(poses.rotation_x(math.pi / 2))  # cylinder axis along base y
+    zc = lambda z, R=None: poses.transform(R, (0, 0, z))  # noqa: E731
     elbow_z = h + 0.55
     wrist_z = elbow_z + 0.30
     flange_t = 0.017
@@ -434,7 +390,7 @@ def _wam_primitives() -> list[Primitive]:
         (1, "unsensed_wam_shoulder", "box", (0.28, 0.35, 0.13), zc(0.225)),
         (2, "unsensed_wam_shoulder_pitch", "cylinder", (0.07, 0.20), zc(h) @ ry),
         (3, "unsensed_wam_upper_arm", "cylinder", (0.0445, 0.59), zc(h + 0.295)),
-        (3, "unsensed_wam_elbow", "box", (0.14, 0.13, 0.09), transform(p=(0.045, 0, elbow_z))),
+        (3, "unsensed_wam_elbow", "box", (0.14, 0.13, 0.09), poses.transform(p=(0.045, 0, elbow_z))),
         (4, "unsensed_wam_forearm", "cylinder", (0.0445, 0.21), zc(elbow_z + 0.03 + 0.105)),
         (5, "unsensed_wam_wrist_yaw", "cylinder", (0.0425, 0.04), zc(wrist_z - 0.06 + 0.02)),
         (6, "unsensed_wam_wrist_pitch", "cylinder", (0.0425, 0.085), zc(wrist_z) @ ry),
@@ -569,7 +525,7 @@ GANTRY_VELOCITY = {"prismatic": 2.0, "revolute": 6.0}
 
 def gantry_pose(x, y, z, yaw, pitch, roll) -> np.ndarray:
     """X_WE of body ``gantry_end`` = translation(x, y, z) Rz(yaw) Ry(pitch) Rx(roll)."""
-    return transform(rot_z(yaw) @ rot_y(pitch) @ rot_x(roll), (x, y, z))
+    return poses.transform(poses.rotation_z(yaw) @ poses.rotation_y(pitch) @ poses.rotation_x(roll), (x, y, z))
 
 
 MODEL_FILES = ("bhand.sdf", "wam7.sdf", "hand_gantry.sdf", "package.xml")

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from wrt_drake import contact_properties
+from wrt_drake import contact_properties, poses
 
 from . import barrett as B
 
@@ -34,7 +34,7 @@ def _vec(v) -> str:
 
 def _pose(X: np.ndarray, relative_to: str | None = None) -> str:
     rel = f' relative_to="{relative_to}"' if relative_to else ""
-    return f"<pose{rel}>{_vec(X[:3, 3])} {_vec(B.R_to_rpy(X[:3, :3]))}</pose>"
+    return f"<pose{rel}>{_vec(X[:3, 3])} {_vec(poses.rpy_from_rotation(X[:3, :3]))}</pose>"
 
 
 def _geometry(p: B.Primitive) -> str:
