@@ -2,8 +2,8 @@
 
 Input port ``result`` (the executor's ExecutionResult: the executed request and its observation).
 Abstract state: the belief and the id of the last result used. Output ports: ``belief`` (Belief), ``X_WO_map``
-(RigidTransform of the MAP pose) and ``summary`` (vector: MAP x, y, theta; mean x, y, theta; std x, y, theta;
-entropy; MAP probability). The system is a thin wrapper: the estimator (``wrt_drake.belief``) does the work.
+(RigidTransform of the MAP pose), ``summary`` (vector: MAP x, y, theta; mean x, y, theta; std x, y, theta;
+entropy; MAP probability) and ``updated_through`` (the id of the last result folded in, -1 before any). The system is a thin wrapper: the estimator (``wrt_drake.belief``) does the work.
 """
 
 from __future__ import annotations
@@ -52,9 +52,14 @@ class BeliefEstimatorSystem(LeafSystem):
         self._result_port = self.DeclareAbstractInputPort("result", AbstractValue.Make(None))
         self._index = self.DeclareAbstractState(AbstractValue.Make(EstimatorMemory(belief=initial_belief)))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
-        self.DeclareAbstractOutputPort("belief", lambda: AbstractValue.Make(initial_belief), self._calc_belief)
-        self.DeclareAbstractOutputPort("X_WO_map", lambda: AbstractValue.Make(RigidTransform()), self._calc_map)
-        self.DeclareVectorOutputPort("summary", SUMMARY_SIZE, self._calc_summary)
+        self.DeclareAbstractOutputPort("belief", lambda: AbstractValue.Make(initial_belief), self._calc_belief,
+                                       prerequisites_of_calc={self.all_state_ticket()})
+        self.DeclareAbstractOutputPort("X_WO_map", lambda: AbstractValue.Make(RigidTransform()), self._calc_map,
+                                       prerequisites_of_calc={self.all_state_ticket()})
+        self.DeclareVectorOutputPort("summary", SUMMARY_SIZE, self._calc_summary,
+                                       prerequisites_of_calc={self.all_state_ticket()})
+        self.DeclareVectorOutputPort("updated_through", 1, self._calc_updated_through,
+                                       prerequisites_of_calc={self.all_state_ticket()})
 
     def memory(self, context) -> EstimatorMemory:
         return context.get_abstract_state(self._index).get_value()
@@ -89,6 +94,9 @@ class BeliefEstimatorSystem(LeafSystem):
 
     def _calc_map(self, context, output):
         output.set_value(RigidTransform(self.memory(context).belief.X_WO_map()))
+
+    def _calc_updated_through(self, context, output):
+        output.SetFromVector([float(self.memory(context).last_result_id)])
 
     def _calc_summary(self, context, output):
         output.SetFromVector(summary_vector(self.memory(context).belief))

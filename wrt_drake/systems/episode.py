@@ -51,17 +51,25 @@ class WrtRun:
 
 
 class StationRunner:
-    """A station + executor diagram, kept to run several requests (each from the start configuration)."""
+    """A station + executor diagram, kept to run several requests (each from the start configuration).
+
+    By default the requests come from a :class:`RequestSource` that :meth:`execute` sets; a ``controller``
+    (``controller(builder, station, executor) -> system`` with a ``request`` output port) puts a decision
+    procedure in the loop instead (see :mod:`wrt_drake.systems.closed_loop`).
+    """
 
     def __init__(self, scenario: Scenario, object_spec: ObjectSpec | None = None, meshcat=None,
-                 record_object_trace: bool = False):
+                 record_object_trace: bool = False, controller=None):
         builder = DiagramBuilder()
         self.station: Station = build_station(scenario, object_spec=object_spec)
         builder.AddNamedSystem("station", self.station.diagram)
         self.executor = builder.AddNamedSystem("executor", WrtExecutor(self.station.kinematics, scenario.execution))
-        self.request_source = builder.AddNamedSystem("request", RequestSource())
+        if controller is None:
+            self.request_source = builder.AddNamedSystem("request", RequestSource())
+        else:
+            self.request_source = controller(builder, self.station, self.executor)
         station = self.station.diagram
-        builder.Connect(self.request_source.get_output_port(), self.executor.GetInputPort("request"))
+        builder.Connect(self.request_source.GetOutputPort("request"), self.executor.GetInputPort("request"))
         for name in ("arm.state_measured", "hand.state_measured", "tactile"):
             builder.Connect(station.GetOutputPort(name), self.executor.GetInputPort(name))
         builder.Connect(self.executor.GetOutputPort("arm.position"), station.GetInputPort("arm.position"))
@@ -108,12 +116,17 @@ class StationRunner:
 
     def execute(self, wrt: WorldRelativeTrajectory, X_WO_assumed: np.ndarray, lift: bool = False) -> WrtRun:
         """Run ``wrt`` instantiated at ``X_WO_assumed`` to completion; judge the grasp if ``lift``."""
-        start_wall = time.perf_counter()
-        t_begin = self.context.get_time()
-        X_WO_before = self.X_WO()
         request = ActionRequest(request_id=self._next_id, wrt=wrt, X_WO=np.asarray(X_WO_assumed), lift=lift)
         self._next_id += 1
         self.request_source.set_request(self.source_context, request)
+        return self.run_until_done(request.request_id, lift)
+
+    def run_until_done(self, request_id: int, lift: bool) -> WrtRun:
+        """Simulate until the executor reports on request ``request_id`` (or the time-out); judge the grasp
+        if it is a final one: the hand-object pose when the lift starts, and whether the object rose with it."""
+        start_wall = time.perf_counter()
+        t_begin = self.context.get_time()
+        X_WO_before = self.X_WO()
         region = goal_region(self.station.object_spec)
         X_OH_at_lift = None
         z_at_lift = None
@@ -122,12 +135,15 @@ class StationRunner:
         while self.context.get_time() < deadline:
             self.simulator.AdvanceTo(self.context.get_time() + STEP_S)
             memory = self.executor.memory(self.executor_context)
-            if lift and X_OH_at_lift is None and memory.phase in ("lift", "hold", "done") and memory.handled_id == request.request_id:
+            if (lift and X_OH_at_lift is None and memory.phase in ("lift", "hold", "done")
+                    and memory.handled_id == request_id):
                 X_WO_now = self.X_WO()
                 X_OH_at_lift = poses.invert(X_WO_now) @ self.X_WH()
                 z_at_lift = X_WO_now[2, 3]
-            result = memory.result
-            if result is not None and result.request_id == request.request_id:
+            # Look the request up among all completed ones: in a closed loop the next request may already
+            # have started between two of these steps.
+            result = next((r for r in memory.completed if r.request_id == request_id), None)
+            if result is not None:
                 break
         X_WO_after = self.X_WO()
         run = WrtRun(status="timeout" if result is None else result.status,
@@ -136,7 +152,9 @@ class StationRunner:
                      X_WO_before=X_WO_before, X_WO_after=X_WO_after,
                      sim_time_s=self.context.get_time() - t_begin)
         if result is None:
-            run.message = f"the executor did not finish within {self.scenario.execution.timeout_s} s of simulated time"
+            phase = self.executor.memory(self.executor_context).phase
+            run.message = (f"the executor did not finish within {self.scenario.execution.timeout_s} s of simulated "
+                           f"time (stuck in phase {phase!r})")
         if lift and result is not None and result.status == "done" and X_OH_at_lift is not None:
             run.grasp_error = grasp_error(X_OH_at_lift, region)
             run.in_goal_region = in_goal_region(run.grasp_error, region)

@@ -123,6 +123,7 @@ class ExecutorMemory:
     stop_inner: np.ndarray | None = None
     path_back: np.ndarray | None = None
     result: ExecutionResult | None = None
+    completed: tuple = ()  # every result so far, oldest first (a runner may look past the current one)
 
     def __deepcopy__(self, memo):
         clone = copy.copy(self)
@@ -147,9 +148,12 @@ class WrtExecutor(LeafSystem):
         initial = ExecutorMemory(arm_cmd=kinematics.q_start.copy())
         self._memory_index = self.DeclareAbstractState(AbstractValue.Make(initial))
         self.DeclarePeriodicUnrestrictedUpdateEvent(config.control_period_s, 0.0, self._update)
-        self.DeclareVectorOutputPort("arm.position", n, self._calc_arm)
-        self.DeclareVectorOutputPort("hand.position", 4, self._calc_hand)
-        self.DeclareAbstractOutputPort("result", lambda: AbstractValue.Make(None), self._calc_result)
+        self.DeclareVectorOutputPort("arm.position", n, self._calc_arm,
+                                       prerequisites_of_calc={self.all_state_ticket()})
+        self.DeclareVectorOutputPort("hand.position", 4, self._calc_hand,
+                                       prerequisites_of_calc={self.all_state_ticket()})
+        self.DeclareAbstractOutputPort("result", lambda: AbstractValue.Make(None), self._calc_result,
+                                       prerequisites_of_calc={self.all_state_ticket()})
 
     # ----------------------------------------------------------------------------------------- outputs
     def _memory(self, context) -> ExecutorMemory:
@@ -233,6 +237,7 @@ class WrtExecutor(LeafSystem):
                                         observation=observation, request=memory.request, message=message,
                                         lifted=lifted,
                                         t_start=memory.t_start, t_end=t)
+        memory.completed = memory.completed + (memory.result,)
         self._enter(memory, "done", t)
 
     # ------------------------------------------------------------------------------------------ phases

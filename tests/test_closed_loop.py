@@ -1,0 +1,45 @@
+"""The closed loop in Drake: station, executor, belief estimator and decision procedure in one diagram."""
+
+import numpy as np
+import pytest
+
+from wrt_drake.scenario import scenario_from_dict
+from wrt_drake.systems.closed_loop import run_episode
+
+SEEDS = range(6)
+
+
+def _scenario(obj, uncertainty, seed):
+    return scenario_from_dict({"robot": "floating", "object": obj, "seed": seed,
+                               "belief": {"uncertainty": uncertainty}})
+
+
+def test_rrg_goal_on_the_can_at_low_uncertainty_terminates_and_succeeds_on_most_seeds():
+    episodes = [run_episode(_scenario("can", "low", seed), "rrg-goal", target_success=0.9) for seed in SEEDS]
+    assert all(e.status == "grasped" for e in episodes)
+    assert all(1 <= e.actions <= 10 for e in episodes)
+    assert sum(e.success for e in episodes) >= 5, [(e.success, e.final_run.grasp_error) for e in episodes]
+
+
+def test_rrg_goal_probes_until_the_risk_is_below_the_threshold():
+    episode = run_episode(_scenario("can", "high", 0), "rrg-goal", target_success=0.9)
+    risks = [step["risk"] for step in episode.steps]
+    assert episode.actions >= 2 and risks[0] > 0.5                  # the prior is far too uncertain to grasp
+    assert risks[-1] < 0.1 and all(r >= 0.1 for r in risks[:-1])    # it stops as soon as rho < delta
+    assert [step["final"] for step in episode.steps] == [False] * (episode.actions - 1) + [True]
+    # The estimate found the can: the MAP pose is within the can's goal tolerance of the truth.
+    assert np.hypot(*(episode.final_belief.map_pose() - episode.true_pose_final)[:2]) < 0.02
+
+
+def test_open_loop_executes_the_goal_grasp_once():
+    episode = run_episode(_scenario("box", "low", 1), "open-loop")
+    assert episode.actions == 1 and episode.steps[0]["final"] and episode.status == "grasped"
+
+
+def test_the_true_pose_is_drawn_from_the_initial_belief_with_the_seed():
+    a = run_episode(_scenario("cup", "low", 3), "open-loop")
+    b = run_episode(_scenario("cup", "low", 3), "open-loop")
+    c = run_episode(_scenario("cup", "low", 4), "open-loop")
+    assert np.array_equal(a.true_pose_initial, b.true_pose_initial)
+    assert not np.allclose(a.true_pose_initial, c.true_pose_initial)
+    assert np.all(np.abs(a.true_pose_initial[:2]) < 0.04)           # within 4 sigma of the 1 cm prior

@@ -1,0 +1,1 @@
+"""Planning layer: goal sets and risk, decision procedures (no pydrake)."""

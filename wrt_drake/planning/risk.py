@@ -1,0 +1,53 @@
+"""Goal sets and risk (section III-C, III-D.2).
+
+``W_G(w_hat)`` is the set of object poses ``w`` at which executing the goal WRT instantiated at ``w_hat``,
+``tau*(w_hat)``, yields a goal grasp. With the hand at ``X_WH = X_WO(w_hat) X_OH*`` and the object at ``w``,
+the hand-object pose is ``X_OH = X_WO(w)^-1 X_WO(w_hat) X_OH*``; ``w`` is in ``W_G(w_hat)`` when that grasp is
+inside the goal region. The risk of the final grasp is the belief mass outside:
+
+``rho(tau*(w_hat), b) = 1 - sum_{w in W_G(w_hat)} b(w)``,
+
+and a decision procedure commits to ``w_hat = w_hat(b)``, the MAP pose.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from wrt_drake.belief.grid import Belief, PoseGrid
+from wrt_drake.task.goal import GoalRegion
+
+
+def goal_set(grid: PoseGrid, w_hat, region: GoalRegion) -> np.ndarray:
+    """Boolean mask of the cells ``w`` (canonical poses) in ``W_G(w_hat)``.
+
+    For planar poses the grasp error reduces to planar algebra: the hand's goal position ``p*`` (x, y of
+    ``X_OH*``) and heading move with ``w_hat``, and are seen from ``w``.
+    """
+    W = grid.poses()
+    xh, yh, th = (float(v) for v in w_hat)
+    p_goal = region.X_OH[:2, 3]
+    # The hand's goal position in world when instantiated at w_hat, then in the frame of each cell's pose.
+    c, s = np.cos(th), np.sin(th)
+    p_W = np.array([xh + c * p_goal[0] - s * p_goal[1], yh + s * p_goal[0] + c * p_goal[1]])
+    dx, dy = p_W[0] - W[..., 0], p_W[1] - W[..., 1]
+    cw, sw = np.cos(W[..., 2]), np.sin(W[..., 2])
+    px, py = cw * dx + sw * dy, -sw * dx + cw * dy            # actual hand position in O of the cell
+    dtheta = (th - W[..., 2] + np.pi) % (2 * np.pi) - np.pi   # actual minus goal heading, about O's z
+    if region.symmetric:
+        # Remove the rotation about O's axis (every turn of the goal is a goal): compare radii and heights.
+        cr, sr = np.cos(-dtheta), np.sin(-dtheta)
+        ex, ey = cr * px - sr * py - p_goal[0], sr * px + cr * py - p_goal[1]
+        return (np.abs(ex) <= region.x) & (np.abs(ey) <= region.y)
+    # Non-symmetric: the planar displacement X_err = X_OH X_OH*^-1, whose translation is p - R(dtheta) p*.
+    cd, sd = np.cos(dtheta), np.sin(dtheta)
+    ex = px - (cd * p_goal[0] - sd * p_goal[1])
+    ey = py - (sd * p_goal[0] + cd * p_goal[1])
+    return (np.abs(ex) <= region.x) & (np.abs(ey) <= region.y) & (np.abs(dtheta) <= region.theta)
+
+
+def risk(belief: Belief, region: GoalRegion, w_hat=None) -> float:
+    """``rho(tau*(w_hat), b)``: the probability that the goal WRT at ``w_hat`` (default: the MAP) fails."""
+    w_hat = belief.map_pose() if w_hat is None else w_hat
+    return float(1.0 - belief.mass_where(goal_set(belief.grid, w_hat, region)))
+

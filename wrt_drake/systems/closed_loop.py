@@ -1,0 +1,126 @@
+"""The closed loop in one Drake diagram: station, WRT executor, belief estimator, decision procedure.
+
+``run_episode(scenario, policy)`` builds the diagram, simulates from the initial belief until the
+decision procedure's final grasp has been executed and judged, and returns an :class:`EpisodeResult` with
+every step (the WRT chosen, the risk and MAP pose when it was chosen) and the outcome.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from wrt_drake import poses
+from wrt_drake.belief.estimator import StateEstimator
+from wrt_drake.belief.grid import Belief, initial_belief
+from wrt_drake.objects.geometry import object_geometry
+from wrt_drake.planning.procedures import OpenLoop, RrgGoal
+from wrt_drake.scenario import PlanarPose, Scenario
+from wrt_drake.systems.belief_estimator import BeliefEstimatorSystem
+from wrt_drake.systems.decision import DecisionProcedureSystem
+from wrt_drake.systems.episode import STEP_S, StationRunner, WrtRun
+from wrt_drake.systems.station import load_scenario_object
+from wrt_drake.task.library import goal_region, goal_wrt
+
+POLICIES = ("open-loop", "rrg-goal")
+
+
+@dataclass
+class EpisodeResult:
+    """One episode: the policy's steps, the final grasp's judgement and the poses involved."""
+
+    policy: str
+    status: str
+    steps: list
+    final_run: WrtRun | None
+    true_pose_initial: np.ndarray
+    true_pose_final: np.ndarray
+    final_belief: Belief
+    wall_time_s: float = 0.0
+    notes: list = field(default_factory=list)
+
+    @property
+    def success(self) -> bool:
+        return self.final_run is not None and self.final_run.success
+
+    @property
+    def actions(self) -> int:
+        return len(self.steps)
+
+
+def make_procedure(policy: str, spec, target_success: float):
+    """The decision procedure called ``policy`` for the object ``spec``; the risk threshold is
+    ``delta = 1 - target_success``."""
+    goal, region = goal_wrt(spec), goal_region(spec)
+    if policy == "open-loop":
+        return OpenLoop(goal, region)
+    if policy == "rrg-goal":
+        return RrgGoal(goal, region, delta=1.0 - target_success)
+    raise ValueError(f"unknown policy {policy!r}; choose from {', '.join(POLICIES)}")
+
+
+def sample_true_pose(scenario: Scenario, belief: Belief) -> Scenario:
+    """The scenario with its true pose drawn from the initial belief (seeded), unless it gives one."""
+    if scenario.true_pose is not None:
+        return scenario
+    w = belief.sample(np.random.default_rng(scenario.seed))
+    return scenario.with_changes(true_pose=PlanarPose.from_vector(w))
+
+
+def run_episode(scenario: Scenario, policy: str = "rrg-goal", target_success: float = 0.9,
+                meshcat=None) -> EpisodeResult:
+    """Simulate one episode of ``policy`` (see the module docstring)."""
+    start = time.perf_counter()
+    spec = load_scenario_object(scenario)
+    estimator = StateEstimator.for_object(object_geometry(spec))
+    prior = initial_belief(scenario.nominal_pose.as_vector(), scenario.belief.sigma(), scenario.belief.shape,
+                           scenario.belief.num_sigma)
+    scenario = sample_true_pose(scenario, prior)
+    procedure = make_procedure(policy, spec, target_success)
+    parts = {}
+
+    def controller(builder, station, executor):
+        est = builder.AddNamedSystem("belief_estimator", BeliefEstimatorSystem(estimator, prior))
+        dec = builder.AddNamedSystem("decision_procedure", DecisionProcedureSystem(procedure, prior))
+        builder.Connect(executor.GetOutputPort("result"), est.GetInputPort("result"))
+        builder.Connect(executor.GetOutputPort("result"), dec.GetInputPort("result"))
+        builder.Connect(est.GetOutputPort("belief"), dec.GetInputPort("belief"))
+        builder.Connect(est.GetOutputPort("updated_through"), dec.GetInputPort("updated_through"))
+        parts.update(estimator=est, decision=dec)
+        return dec
+
+    runner = StationRunner(scenario, object_spec=spec, meshcat=meshcat, controller=controller)
+    decision = parts["decision"]
+    decision_context = decision.GetMyMutableContextFromRoot(runner.context)
+    estimator_system = parts["estimator"]
+    true_initial = poses.planar_pose_from_matrix(runner.X_WO())
+    final_run, status, notes = None, "running", []
+    deadline = scenario.execution.timeout_s * 12
+    for request_id in range(20):
+        while True:  # wait for the decision procedure to issue this request (or to stop)
+            log = decision.log(decision_context)
+            if log.done or (log.request is not None and log.request.request_id == request_id):
+                break
+            if runner.context.get_time() > deadline:
+                break
+            runner.simulator.AdvanceTo(runner.context.get_time() + STEP_S)
+        log = decision.log(decision_context)
+        if log.done or log.request is None or log.request.request_id != request_id:
+            status = log.status
+            break
+        run = runner.run_until_done(request_id, lift=log.request.lift)
+        if run.status != "done":
+            status = run.status
+            notes.append(f"step {request_id}: {run.message}")
+            break
+        if log.request.lift:
+            final_run, status = run, "grasped"
+            break
+    log = decision.log(decision_context)
+    belief = estimator_system.memory(estimator_system.GetMyContextFromRoot(runner.context)).belief
+    return EpisodeResult(policy=policy, status=status, steps=list(log.steps), final_run=final_run,
+                         true_pose_initial=true_initial,
+                         true_pose_final=poses.planar_pose_from_matrix(runner.X_WO()), final_belief=belief,
+                         wall_time_s=time.perf_counter() - start, notes=notes)

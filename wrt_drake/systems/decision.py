@@ -1,0 +1,89 @@
+"""DecisionProcedureSystem: chooses the next WRT from the belief and issues it to the executor.
+
+Inputs ``belief`` and ``updated_through`` (from the BeliefEstimatorSystem), ``result`` (from the executor).
+Output ``request`` (ActionRequest). It issues the first request from the initial belief, then waits until
+the executor has finished a request *and* the estimator has folded that result in, and decides again with
+the updated belief. A final decision (grasp and lift) ends the episode. The choice itself is made by a
+decision procedure of :mod:`wrt_drake.planning.procedures`; this system only owns the timing and the log.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem
+
+from wrt_drake import poses
+from wrt_drake.systems.executor import ActionRequest
+
+
+@dataclass
+class EpisodeLog:
+    """Every decision of the episode: step, WRT, risk at decision time, MAP pose, reason, and the outcome."""
+
+    steps: list = field(default_factory=list)
+    request: ActionRequest | None = None
+    done: bool = False
+    status: str = "running"
+
+    def __deepcopy__(self, memo):
+        clone = copy.copy(self)
+        clone.steps = list(self.steps)
+        return clone
+
+
+class DecisionProcedureSystem(LeafSystem):
+    """Runs a decision procedure in the loop (see the module docstring)."""
+
+    def __init__(self, procedure, initial_belief, period: float = 0.02):
+        super().__init__()
+        self._procedure = procedure
+        self._belief_port = self.DeclareAbstractInputPort("belief", AbstractValue.Make(initial_belief))
+        self._updated_port = self.DeclareVectorInputPort("updated_through", 1)
+        self._result_port = self.DeclareAbstractInputPort("result", AbstractValue.Make(None))
+        self._index = self.DeclareAbstractState(AbstractValue.Make(EpisodeLog()))
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
+        self.DeclareAbstractOutputPort("request", lambda: AbstractValue.Make(None), self._calc_request,
+                                       prerequisites_of_calc={self.all_state_ticket()})
+
+    def log(self, context) -> EpisodeLog:
+        return context.get_abstract_state(self._index).get_value()
+
+    def _decide(self, log: EpisodeLog, belief, request_id: int):
+        decision = self._procedure.decide(belief, actions_taken=len(log.steps))
+        X_WO = poses.planar_pose_matrix(*decision.w_hat)
+        log.request = ActionRequest(request_id=request_id, wrt=decision.wrt, X_WO=X_WO, lift=decision.final)
+        log.steps.append({"step": request_id, "wrt": decision.wrt.name, "kind": decision.wrt.kind,
+                          "final": decision.final, "risk": decision.risk,
+                          "map_pose": [float(v) for v in decision.w_hat], "reason": decision.reason})
+
+    def _update(self, context, state):
+        log = self.log(context)
+        if log.done:
+            return
+        if log.request is None:
+            log = copy.deepcopy(log)
+            self._decide(log, self._belief_port.Eval(context), 0)
+            state.get_mutable_abstract_state(self._index).set_value(log)
+            return
+        result = self._result_port.Eval(context)
+        current = log.request.request_id
+        if result is None or result.request_id != current:
+            return
+        log = copy.deepcopy(log)
+        if result.status != "done":
+            log.done, log.status = True, result.status
+            log.steps[-1]["outcome"] = result.message
+        elif log.request.lift:
+            log.done, log.status = True, "grasped"
+        elif int(self._updated_port.Eval(context)[0]) == current:
+            self._decide(log, self._belief_port.Eval(context), current + 1)
+        else:
+            return  # the estimator has not folded this result in yet
+        state.get_mutable_abstract_state(self._index).set_value(log)
+
+    def _calc_request(self, context, output):
+        output.set_value(self.log(context).request)
