@@ -1,0 +1,55 @@
+"""Goal sets W_G and the risk rho(tau*(w_hat), b)."""
+
+import numpy as np
+import pytest
+
+from wrt_drake import poses
+from wrt_drake.belief.grid import HIGH_UNCERTAINTY, LOW_UNCERTAINTY, Belief, PoseGrid, initial_belief
+from wrt_drake.objects.spec import load_object
+from wrt_drake.planning.procedures import RrgGoal
+from wrt_drake.planning.risk import goal_set, risk
+from wrt_drake.task.goal import grasp_error, in_goal_region
+from wrt_drake.task.library import goal_region, goal_wrt
+
+
+@pytest.mark.parametrize("name", ["can", "power_drill", "box"])
+def test_the_goal_set_is_where_the_grasp_error_is_inside_the_goal_region(name):
+    """W_G from planar algebra equals the goal-region test applied to X_OH = X_WO(w)^-1 X_WO(w_hat) X_OH*."""
+    region = goal_region(load_object(name))
+    grid = PoseGrid.around((0.0, 0.0, 0.0), (0.02, 0.02, 0.2), shape=(11, 11, 9))
+    rng = np.random.default_rng(0)
+    for w_hat in [(0.0, 0.0, 0.0)] + [tuple(rng.normal(0, [0.01, 0.01, 0.1])) for _ in range(3)]:
+        mask = goal_set(grid, w_hat, region)
+        X_hand = poses.planar_pose_matrix(*w_hat) @ region.X_OH
+        for index in np.ndindex(grid.shape):
+            X_OH = poses.invert(poses.planar_pose_matrix(*grid.pose(index))) @ X_hand
+            assert mask[index] == in_goal_region(grasp_error(X_OH, region), region), (w_hat, index)
+
+
+def test_risk_is_the_mass_outside_the_goal_set_and_falls_with_certainty():
+    region = goal_region(load_object("power_drill"))
+    wide, narrow = initial_belief((0, 0, 0), HIGH_UNCERTAINTY), initial_belief((0, 0, 0), LOW_UNCERTAINTY)
+    assert risk(wide, region) > risk(narrow, region) > 0.0
+    point = np.zeros(narrow.grid.shape)
+    point[narrow.map_index()] = 1.0
+    assert risk(Belief(narrow.grid, point), region) == 0.0
+    # Symmetric objects ignore orientation: all the mass at the right place but a wrong angle is still safe.
+    can = goal_region(load_object("can"))
+    turned = np.zeros(narrow.grid.shape)
+    turned[15, 15, 0] = 1.0
+    assert risk(Belief(narrow.grid, turned), can, w_hat=(0.0, 0.0, 0.0)) == 0.0
+    assert risk(Belief(narrow.grid, turned), region, w_hat=(0.0, 0.0, 0.0)) == 1.0
+
+
+def test_rrg_goal_grasps_when_the_risk_is_low_and_probes_otherwise():
+    spec = load_object("power_drill")
+    procedure = RrgGoal(goal_wrt(spec), goal_region(spec), delta=0.1)
+    assert not procedure.decide(initial_belief((0, 0, 0), HIGH_UNCERTAINTY), actions_taken=0).final
+    forced = procedure.decide(initial_belief((0, 0, 0), HIGH_UNCERTAINTY), actions_taken=9)
+    assert forced.final and "forced" in forced.reason
+    point = np.zeros((31, 31, 25))
+    point[15, 15, 12] = 1.0
+    grid = PoseGrid.around((0, 0, 0), LOW_UNCERTAINTY)
+    assert procedure.decide(Belief(grid, point), actions_taken=0).final
+    with pytest.raises(ValueError, match="risk threshold"):
+        RrgGoal(goal_wrt(spec), goal_region(spec), delta=1.5)
