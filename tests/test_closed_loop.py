@@ -43,3 +43,18 @@ def test_the_true_pose_is_drawn_from_the_initial_belief_with_the_seed():
     assert np.array_equal(a.true_pose_initial, b.true_pose_initial)
     assert not np.allclose(a.true_pose_initial, c.true_pose_initial)
     assert np.all(np.abs(a.true_pose_initial[:2]) < 0.04)           # within 4 sigma of the 1 cm prior
+
+
+def test_simulate_with_a_policy_reports_every_step(capsys):
+    import json
+
+    from wrt_drake.cli import main as cli_main
+
+    code = cli_main(["simulate", "--object", "can", "--policy", "rrg-goal", "--uncertainty", "high",
+                     "--seed", "0", "--json"])
+    summary = json.loads(capsys.readouterr().out)
+    assert code == (0 if summary["success"] else 1)
+    assert summary["policy"] == "rrg-goal" and summary["actions"] == len(summary["steps"]) >= 2
+    for step in summary["steps"]:
+        assert {"wrt", "risk", "map_pose", "final", "reason"} <= set(step)
+    assert summary["steps"][-1]["final"] and summary["status"] == "grasped"

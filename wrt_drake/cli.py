@@ -10,6 +10,7 @@ Examples:
   wrt-drake simulate --object power_drill --robot wam --offset 0.03 0 0
   wrt-drake simulate --object-file my_mug.yaml --json
   wrt-drake simulate --object box --html replay.html    save a Meshcat replay to open in a browser
+  wrt-drake simulate --object power_drill --policy rrg-goal --uncertainty high --seed 3
 """
 
 from __future__ import annotations
@@ -48,6 +49,14 @@ def build_parser() -> argparse.ArgumentParser:
     _add_scenario_options(simulate)
     simulate.add_argument("--offset", nargs=3, type=float, metavar=("DX_M", "DY_M", "DTHETA_DEG"),
                           help="true pose minus nominal pose: metres, metres, degrees (default 0 0 0)")
+    simulate.add_argument("--policy", choices=("open-loop", "rrg-goal"),
+                          help="run a whole episode with this decision procedure instead of one goal WRT: the true "
+                               "pose is drawn from the initial belief with the seed (unless --offset gives it)")
+    simulate.add_argument("--uncertainty", choices=("low", "high"),
+                          help="initial belief: low = 1 cm, 1 cm, 3 deg; high = 5 cm, 5 cm, 30 deg (default: the "
+                               "scenario's, low)")
+    simulate.add_argument("--target-success", type=float, default=0.9, metavar="P",
+                          help="with --policy rrg-goal: grasp once the risk is below 1 - P (default 0.9)")
     simulate.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     simulate.add_argument("--meshcat", action="store_true", help="serve the simulation live in Meshcat (localhost)")
     simulate.add_argument("--html", metavar="FILE", help="save a self-contained Meshcat replay of the episode")

@@ -1,7 +1,8 @@
-"""``wrt-drake simulate``: execute the object's goal WRT once on the simulated station and report."""
+"""``wrt-drake simulate``: the goal WRT once, or a whole episode of a decision procedure, on the simulated station."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import sys
 import time
@@ -64,11 +65,22 @@ def run_summary(scenario: Scenario, run, wall_time_s: float) -> dict:
     }
 
 
+def print_steps(summary: dict, out=None):
+    out = out or sys.stdout
+    print(f"{summary['policy']}: {summary['actions']} action(s), {summary['status']}", file=out)
+    for step in summary["steps"]:
+        x, y, theta = step["map_pose"]
+        kind = "final grasp" if step["final"] else "probe"
+        print(f"  {step['step'] + 1:>2}. {step['wrt']:<10} {kind:<11} risk {step['risk']:.3f}  at MAP "
+              f"x={x:+.3f} y={y:+.3f} theta={np.rad2deg(theta):+.1f} deg  ({step['reason']})", file=out)
+
+
 def print_human(summary: dict, out=None):
     out = out or sys.stdout
     verdict = "SUCCESS" if summary["success"] else "FAILURE"
     tp = summary["true_pose"]
-    print(f"{verdict}: goal WRT on the {summary['object']} with the {summary['robot']} robot "
+    what = "final grasp" if summary.get("policy") else "goal WRT"
+    print(f"{verdict}: {what} on the {summary['object']} with the {summary['robot']} robot "
           f"(true pose x={tp['x_m']:+.3f} m, y={tp['y_m']:+.3f} m, theta={tp['theta_deg']:+.1f} deg)", file=out)
     if summary["message"]:
         print(f"  {summary['message']}", file=out)
@@ -88,39 +100,74 @@ def print_human(summary: dict, out=None):
     print(f"  {summary['sim_time_s']:.2f} s simulated in {summary['wall_time_s']:.2f} s wall time", file=out)
 
 
-def main(args) -> int:
-    from wrt_drake.systems.episode import StationRunner
-    from wrt_drake.task.library import goal_wrt
+def episode_summary(scenario: Scenario, episode, wall_time_s: float) -> dict:
+    """The JSON summary of a closed-loop episode: the single-WRT summary of its final grasp, plus every step."""
+    final = episode.final_run
+    summary = run_summary(scenario, final, wall_time_s) if final is not None else {
+        "success": False, "robot": scenario.robot, "contacts": {}, "grasp_error": None,
+        "in_goal_region": False, "lifted": False, "seed": scenario.seed, "wall_time_s": wall_time_s,
+        "true_pose": dict(zip(("x_m", "y_m", "theta_deg"), map(float, scenario.true_planar_pose() * [1, 1, 180 / np.pi]))),
+        "message": "; ".join(episode.notes), "sim_time_s": 0.0, "object": scenario.object}
+    summary.update(policy=episode.policy, status=episode.status, actions=episode.actions,
+                   success=bool(episode.success), steps=episode.steps, notes=episode.notes,
+                   final_object_pose=dict(zip(("x_m", "y_m", "theta_deg"),
+                                              map(float, episode.true_pose_final * [1, 1, 180 / np.pi]))),
+                   final_map_pose=[float(v) for v in episode.final_belief.map_pose()])
+    return summary
 
+
+def _serve_until_enter(meshcat):
+    if sys.stdin.isatty():
+        try:
+            input(f"Meshcat still serving at {meshcat.web_url()}; press Enter to exit. ")
+        except (EOFError, KeyboardInterrupt):
+            pass
+
+
+def main(args) -> int:
     from wrt_drake.app.common import load_cli_scenario
+    from wrt_drake.systems.episode import StationRunner
+
     scenario = apply_overrides(load_cli_scenario(args.scenario), args)
+    if args.uncertainty:
+        scenario = scenario.with_changes(belief=dataclasses.replace(scenario.belief, uncertainty=args.uncertainty))
     meshcat = None
     if args.meshcat or args.html:
         from wrt_drake.app.meshcat_output import start_meshcat
         meshcat = start_meshcat()
         if args.meshcat:
             print(f"Meshcat: {meshcat.web_url()}", file=sys.stderr)
+
+    def prepare(runner):
+        if args.meshcat:
+            runner.simulator.set_target_realtime_rate(1.0)   # watchable live
+        if runner.visualizer is not None and args.html:
+            runner.visualizer.StartRecording()
+
     start = time.perf_counter()
-    runner = StationRunner(scenario, meshcat=meshcat)
-    if args.meshcat:
-        runner.simulator.set_target_realtime_rate(1.0)   # watchable live
-    if runner.visualizer is not None and args.html:
-        runner.visualizer.StartRecording()
-    run = runner.execute(runner.station.goal_wrt(), runner.station.X_WO_nominal, lift=True)
-    wall = time.perf_counter() - start
-    summary = run_summary(scenario, run, wall)
+    if args.policy:
+        from wrt_drake.systems.closed_loop import run_episode
+        episode, holder = None, {}
+        episode = run_episode(scenario, args.policy, target_success=args.target_success, meshcat=meshcat,
+                              prepare=lambda runner: (holder.update(runner=runner), prepare(runner)))
+        runner = holder["runner"]
+        summary = episode_summary(runner.scenario, episode, time.perf_counter() - start)
+    else:
+        runner = StationRunner(scenario, meshcat=meshcat)
+        prepare(runner)
+        run = runner.execute(runner.station.goal_wrt(), runner.station.X_WO_nominal, lift=True)
+        summary = run_summary(scenario, run, time.perf_counter() - start)
     if args.html:
         from wrt_drake.app.meshcat_output import save_replay
         summary["html"] = str(save_replay(meshcat, runner.visualizer, Path(args.html)))
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
+        if args.policy:
+            print_steps(summary)
         print_human(summary)
         if args.html:
             print(f"  replay saved to {summary['html']}")
-    if args.meshcat and sys.stdin.isatty():
-        try:
-            input(f"Meshcat still serving at {meshcat.web_url()}; press Enter to exit. ")
-        except (EOFError, KeyboardInterrupt):
-            pass
+    if args.meshcat:
+        _serve_until_enter(meshcat)
     return 0 if summary["success"] else 1

@@ -70,8 +70,9 @@ def sample_true_pose(scenario: Scenario, belief: Belief) -> Scenario:
 
 
 def run_episode(scenario: Scenario, policy: str = "rrg-goal", target_success: float = 0.9,
-                meshcat=None) -> EpisodeResult:
-    """Simulate one episode of ``policy`` (see the module docstring)."""
+                meshcat=None, prepare=None) -> EpisodeResult:
+    """Simulate one episode of ``policy`` (see the module docstring). ``prepare(runner)``, if given, is called
+    once the diagram is built (e.g. to start a Meshcat recording or set a real-time rate)."""
     start = time.perf_counter()
     spec = load_scenario_object(scenario)
     estimator = StateEstimator.for_object(object_geometry(spec))
@@ -92,6 +93,8 @@ def run_episode(scenario: Scenario, policy: str = "rrg-goal", target_success: fl
         return dec
 
     runner = StationRunner(scenario, object_spec=spec, meshcat=meshcat, controller=controller)
+    if prepare is not None:
+        prepare(runner)
     decision = parts["decision"]
     decision_context = decision.GetMyMutableContextFromRoot(runner.context)
     estimator_system = parts["estimator"]
