@@ -1,0 +1,142 @@
+"""Lookahead search over WRTs and canonical observations (section III-C.2):
+
+``rho_k(b) = min_j sum_o Pr(o | b, tau_j(b)) rho_{k-1}(SE(b, o, tau_j(b)))``,  ``rho_0(b) = rho(tau*(w_hat(b)), b)``
+
+with every WRT considered only at the MAP pose ``w_hat(b)``. Observations are the canonical ones of
+:mod:`wrt_drake.planning.reduction`: ``Pr(o_c | b, tau_j(b))`` is the belief mass of the cells whose offset
+from ``w_hat`` carries label ``c``, and the search-time update ``SE(b, o_c, tau_j)`` keeps exactly those cells
+(the nominal observations are the centres of the observation model's Gaussians; search ignores the arm
+pose and the swept path, as the paper does). Belief-dependent sub-sampling: only the most likely clusters
+whose probabilities sum past ``coverage`` (0.5) are expanded, their probabilities renormalised. The
+entropy variant puts ``H(b)`` instead of the risk at the leaves.
+
+Everything is indexed by the offset of each cell from the node's MAP pose, computed once per node and
+shared by all WRTs: labels and the goal set ``W_G`` are then gathers from per-WRT (and per-object) tables.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from wrt_drake.belief.grid import PoseGrid
+from wrt_drake.planning.reduction import REST, ReducedObservations
+from wrt_drake.planning.risk import goal_set
+from wrt_drake.task.goal import GoalRegion
+from wrt_drake.task.wrt import WorldRelativeTrajectory
+
+
+@dataclass(frozen=True)
+class SearchAction:
+    """One WRT with its reduced observations, indexed by the offset grid."""
+
+    wrt: WorldRelativeTrajectory
+    observations: ReducedObservations
+
+
+@dataclass
+class SearchResult:
+    """The chosen WRT index, the root value ``rho_D(b)`` and each WRT's value at the root."""
+
+    choice: int
+    value: float
+    values: list
+    nodes: int = 0
+
+
+@dataclass
+class OffsetIndex:
+    """Maps cells of a belief grid to the offset grid (the same grid, centred on its centre): for a MAP pose
+    ``w_hat``, offset ``delta = w_hat^-1 (+) w`` of every cell, rounded to the offset lattice (or -1 outside)."""
+
+    grid: PoseGrid
+    cells: np.ndarray = field(init=False)
+
+    def __post_init__(self):
+        self.cells = self.grid.poses().reshape(-1, 3)
+
+    def of(self, w_hat, support: np.ndarray | None = None) -> np.ndarray:
+        """Flat offset index of each cell (or of the cells in ``support``), -1 outside the offset grid."""
+        g = self.grid
+        xh, yh, th = w_hat
+        c, s = np.cos(th), np.sin(th)
+        cells = self.cells if support is None else self.cells[support]
+        dx, dy = cells[:, 0] - xh, cells[:, 1] - yh
+        ox, oy = c * dx + s * dy, -s * dx + c * dy
+        ot = (cells[:, 2] - th + np.pi) % (2 * np.pi) - np.pi
+        spacing = g.spacing
+        nx, ny, nt = g.shape
+        i = np.rint(ox / spacing[0] + (nx - 1) / 2).astype(np.int64)
+        j = np.rint(oy / spacing[1] + (ny - 1) / 2).astype(np.int64)
+        k = np.rint(ot / spacing[2] + (nt - 1) / 2).astype(np.int64)
+        if g.wraps:
+            k %= nt
+        inside = (i >= 0) & (i < nx) & (j >= 0) & (j < ny) & (k >= 0) & (k < nt)
+        flat = (i * ny + j) * nt + k
+        return np.where(inside, flat, -1)
+
+
+class LookaheadSearch:
+    """``rho_D`` over a set of WRTs for one object (see the module docstring)."""
+
+    def __init__(self, grid: PoseGrid, actions: list[SearchAction], region: GoalRegion, coverage: float = 0.5,
+                 leaf: str = "risk"):
+        if leaf not in ("risk", "entropy"):
+            raise ValueError(f"leaf must be 'risk' or 'entropy', got {leaf!r}")
+        self.grid, self.actions, self.region, self.coverage, self.leaf = grid, actions, region, coverage, leaf
+        self.index = OffsetIndex(grid)
+        centre = np.zeros(3)
+        self._goal_offsets = goal_set(grid, centre, region).ravel()  # W_G in offsets from w_hat
+        self._labels = [np.append(a.observations.labels, REST) for a in actions]   # index -1 -> REST
+        self.nodes = 0
+
+    def leaf_value(self, p: np.ndarray, offsets: np.ndarray) -> float:
+        """``rho_0``: the mass outside ``W_G`` of the MAP pose (or the entropy) of the sparse belief ``p``."""
+        if self.leaf == "entropy":
+            q = p[p > 0]
+            return float(-(q * np.log(q)).sum())
+        goal = np.append(self._goal_offsets, False)[offsets]
+        return float(1.0 - p[goal].sum())
+
+    def value(self, support: np.ndarray, p: np.ndarray, depth: int) -> tuple[float, int, list]:
+        """``(rho_depth(b), best WRT index, per-WRT values)`` for the belief with mass ``p`` on the cells
+        ``support`` (beliefs in the tree are sparse: an observation keeps only its cluster's cells)."""
+        self.nodes += 1
+        offsets = self.index.of(self.index.cells[support[int(np.argmax(p))]], support)
+        if depth == 0:
+            return self.leaf_value(p, offsets), -1, []
+        values = []
+        for labels in self._labels:
+            obs = labels[offsets]
+            seen = obs >= 0
+            probs = np.bincount(obs[seen], weights=p[seen]) if seen.any() else np.zeros(0)
+            order = np.argsort(probs)[::-1]
+            chosen, total = [], 0.0
+            for c in order:
+                if probs[c] <= 0:
+                    break
+                chosen.append(c)
+                total += probs[c]
+                if total >= self.coverage * probs.sum():
+                    break
+            if not chosen:      # nothing predicted (all offsets pruned): the WRT is uninformative here
+                values.append(self.value(support, p, depth - 1)[0])
+                continue
+            expected = 0.0
+            for c in chosen:
+                keep = obs == c
+                child = p[keep]
+                expected += probs[c] / total * self.value(support[keep], child / child.sum(), depth - 1)[0]
+            values.append(expected)
+        best = int(np.argmin(values))
+        return values[best], best, values
+
+    def search(self, p: np.ndarray, depth: int) -> SearchResult:
+        """Choose among the WRTs by ``depth``-step lookahead from the belief ``p`` (grid-shaped or flat)."""
+        self.nodes = 0
+        flat = np.asarray(p, dtype=float).ravel()
+        support = np.nonzero(flat > 1e-12 * flat.max())[0]
+        weights = flat[support] / flat[support].sum()
+        value, choice, values = self.value(support, weights, depth)
+        return SearchResult(choice=choice, value=value, values=values, nodes=self.nodes)
