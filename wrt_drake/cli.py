@@ -49,9 +49,11 @@ def build_parser() -> argparse.ArgumentParser:
     _add_scenario_options(simulate)
     simulate.add_argument("--offset", nargs=3, type=float, metavar=("DX_M", "DY_M", "DTHETA_DEG"),
                           help="true pose minus nominal pose: metres, metres, degrees (default 0 0 0)")
-    simulate.add_argument("--policy", choices=("open-loop", "rrg-goal"),
+    simulate.add_argument("--policy", choices=("open-loop", "rrg-goal", "rrg-info", "rrg-info-entropy"),
                           help="run a whole episode with this decision procedure instead of one goal WRT: the true "
                                "pose is drawn from the initial belief with the seed (unless --offset gives it)")
+    simulate.add_argument("--depth", type=int, default=2, metavar="D",
+                          help="with --policy rrg-info[-entropy]: lookahead search depth (default 2)")
     simulate.add_argument("--uncertainty", choices=("low", "high"),
                           help="initial belief: low = 1 cm, 1 cm, 3 deg; high = 5 cm, 5 cm, 30 deg (default: the "
                                "scenario's, low)")

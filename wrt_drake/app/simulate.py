@@ -149,6 +149,7 @@ def main(args) -> int:
         from wrt_drake.systems.closed_loop import run_episode
         episode, holder = None, {}
         episode = run_episode(scenario, args.policy, target_success=args.target_success, meshcat=meshcat,
+                              depth=args.depth,
                               prepare=lambda runner: (holder.update(runner=runner), prepare(runner)))
         runner = holder["runner"]
         summary = episode_summary(runner.scenario, episode, time.perf_counter() - start)

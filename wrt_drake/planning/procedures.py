@@ -5,8 +5,8 @@
   ``rho(tau*(w_hat(b)), b)`` falls below ``delta``, then grasp with it and lift. At most ``max_actions``
   actions: the goal WRT is forced as the final grasp after ``max_actions - 1``.
 
-The lookahead procedures (RRG-Info with depth D, RRG-Info-Entropy) choose among several WRTs by searching
-over canonical observations; they build on the same :class:`Decision` interface.
+* **RRG-Info** (depth D): choose among goal, information and re-orientation WRTs by lookahead search over
+  canonical observations, until ``rho < delta``; **RRG-Info-Entropy** puts the entropy at the leaves.
 """
 
 from __future__ import annotations
@@ -68,3 +68,52 @@ class RrgGoal:
             return Decision(self.goal, w_hat, final=True, risk=rho,
                             reason=f"action limit: goal grasp forced after {actions_taken} actions")
         return Decision(self.goal, w_hat, final=False, risk=rho, reason=f"risk {rho:.3f} >= {self.delta:.3f}")
+
+
+class RrgInfo:
+    """RRG-Info: choose among the goal, information and re-orientation WRTs by depth-``depth`` lookahead
+    search (:class:`~wrt_drake.planning.search.LookaheadSearch`) until ``rho < delta``, then grasp.
+    ``leaf="entropy"`` is RRG-Info-Entropy (the belief's entropy at the leaves instead of the risk).
+
+    ``search`` is a prepared search over the WRT set (see :func:`prepare_search`); index 0 is the goal WRT.
+    """
+
+    def __init__(self, search, delta: float, depth: int = 2, max_actions: int = MAX_ACTIONS):
+        if not 0.0 < delta < 1.0:
+            raise ValueError(f"the risk threshold must be in (0, 1), got {delta}")
+        if depth < 1:
+            raise ValueError(f"the search depth must be at least 1, got {depth}")
+        self.search, self.delta, self.depth, self.max_actions = search, delta, depth, max_actions
+        self.name = "rrg-info-entropy" if search.leaf == "entropy" else "rrg-info"
+        self.goal = search.actions[0].wrt
+
+    def decide(self, belief: Belief, actions_taken: int) -> Decision:
+        rho = risk(belief, self.search.region)
+        w_hat = belief.map_pose()
+        if rho < self.delta:
+            return Decision(self.goal, w_hat, final=True, risk=rho, reason=f"risk {rho:.3f} < {self.delta:.3f}")
+        if actions_taken >= self.max_actions - 1:
+            return Decision(self.goal, w_hat, final=True, risk=rho,
+                            reason=f"action limit: goal grasp forced after {actions_taken} actions")
+        result = self.search.search(belief.p, self.depth)
+        wrt = self.search.actions[result.choice].wrt
+        values = ", ".join(f"{a.wrt.name} {v:.3f}" for a, v in zip(self.search.actions, result.values))
+        return Decision(wrt, w_hat, final=False, risk=rho,
+                        reason=f"risk {rho:.3f} >= {self.delta:.3f}; depth-{self.depth} values: {values}")
+
+
+def prepare_search(wrts, sdf, grid, sigma, region, leaf: str = "risk"):
+    """Nominal observations (cached) and their reduction for every WRT, over the belief grid's offsets;
+    pruning uses the diffuse prior ``sigma``, ``sigma / 5`` and ``sigma / 25``."""
+    from wrt_drake.belief.grid import Belief as _Belief
+    from wrt_drake.belief.grid import PoseGrid
+    from wrt_drake.planning.nominal import nominal_observations
+    from wrt_drake.planning.reduction import reduce_observations
+    from wrt_drake.planning.search import LookaheadSearch, SearchAction
+
+    centred = PoseGrid(center=(0.0, 0.0, 0.0), half_extent=grid.half_extent, shape=grid.shape)
+    offsets = centred.poses().reshape(-1, 3)
+    sigma = np.asarray(sigma, dtype=float)
+    references = [_Belief.gaussian(centred, sigma * f).p for f in (1.0, 0.2, 0.04)]
+    actions = [SearchAction(w, reduce_observations(nominal_observations(w, sdf, offsets), references)) for w in wrts]
+    return LookaheadSearch(grid, actions, region, leaf=leaf)

@@ -16,7 +16,7 @@ from wrt_drake import poses
 from wrt_drake.belief.estimator import StateEstimator
 from wrt_drake.belief.grid import Belief, initial_belief
 from wrt_drake.objects.geometry import object_geometry
-from wrt_drake.planning.procedures import OpenLoop, RrgGoal
+from wrt_drake.planning.procedures import OpenLoop, RrgGoal, RrgInfo, prepare_search
 from wrt_drake.scenario import PlanarPose, Scenario
 from wrt_drake.systems.belief_estimator import BeliefEstimatorSystem
 from wrt_drake.systems.decision import DecisionProcedureSystem
@@ -24,7 +24,7 @@ from wrt_drake.systems.episode import STEP_S, StationRunner, WrtRun
 from wrt_drake.systems.station import load_scenario_object
 from wrt_drake.task.library import goal_region, goal_wrt
 
-POLICIES = ("open-loop", "rrg-goal")
+POLICIES = ("open-loop", "rrg-goal", "rrg-info", "rrg-info-entropy")
 
 
 @dataclass
@@ -50,14 +50,31 @@ class EpisodeResult:
         return len(self.steps)
 
 
-def make_procedure(policy: str, spec, target_success: float):
+def object_wrts(spec, geometry) -> list:
+    """The object's WRT set (goal first, then information and re-orientation WRTs)."""
+    try:
+        from wrt_drake.task.wrt_library import wrt_set
+    except ImportError:  # pragma: no cover - the library is optional for the goal-only procedures
+        return [goal_wrt(spec)]
+    return wrt_set(spec, geometry)
+
+
+def make_procedure(policy: str, spec, target_success: float, depth: int = 2, estimator=None, prior=None):
     """The decision procedure called ``policy`` for the object ``spec``; the risk threshold is
-    ``delta = 1 - target_success``."""
+    ``delta = 1 - target_success``. The RRG-Info procedures need the estimator (its geometry) and the prior
+    (its grid and spread) to prepare their search."""
     goal, region = goal_wrt(spec), goal_region(spec)
+    delta = 1.0 - target_success
     if policy == "open-loop":
         return OpenLoop(goal, region)
     if policy == "rrg-goal":
-        return RrgGoal(goal, region, delta=1.0 - target_success)
+        return RrgGoal(goal, region, delta=delta)
+    if policy in ("rrg-info", "rrg-info-entropy"):
+        wrts = object_wrts(spec, object_geometry(spec))
+        sigma = np.sqrt(prior.variance())
+        search = prepare_search(wrts, estimator.observation_model.sdf, prior.grid, sigma, region,
+                                leaf="entropy" if policy == "rrg-info-entropy" else "risk")
+        return RrgInfo(search, delta=delta, depth=depth)
     raise ValueError(f"unknown policy {policy!r}; choose from {', '.join(POLICIES)}")
 
 
@@ -70,7 +87,7 @@ def sample_true_pose(scenario: Scenario, belief: Belief) -> Scenario:
 
 
 def run_episode(scenario: Scenario, policy: str = "rrg-goal", target_success: float = 0.9,
-                meshcat=None, prepare=None) -> EpisodeResult:
+                meshcat=None, prepare=None, depth: int = 2) -> EpisodeResult:
     """Simulate one episode of ``policy`` (see the module docstring). ``prepare(runner)``, if given, is called
     once the diagram is built (e.g. to start a Meshcat recording or set a real-time rate)."""
     start = time.perf_counter()
@@ -79,7 +96,7 @@ def run_episode(scenario: Scenario, policy: str = "rrg-goal", target_success: fl
     prior = initial_belief(scenario.nominal_pose.as_vector(), scenario.belief.sigma(), scenario.belief.shape,
                            scenario.belief.num_sigma)
     scenario = sample_true_pose(scenario, prior)
-    procedure = make_procedure(policy, spec, target_success)
+    procedure = make_procedure(policy, spec, target_success, depth=depth, estimator=estimator, prior=prior)
     parts = {}
 
     def controller(builder, station, executor):
