@@ -1,0 +1,91 @@
+"""Nominal observations, their reduction, and the lookahead search (no physics simulation)."""
+
+import numpy as np
+import pytest
+
+from wrt_drake.belief.grid import HIGH_UNCERTAINTY, Belief, PoseGrid
+from wrt_drake.geometry.sdf import signed_distance_grid
+from wrt_drake.objects.geometry import object_geometry
+from wrt_drake.objects.spec import load_object
+from wrt_drake.planning.nominal import nominal_observations
+from wrt_drake.planning.procedures import RrgInfo, prepare_search
+from wrt_drake.planning.reduction import REST
+from wrt_drake.robot import barrett
+from wrt_drake.task.library import goal_region, goal_wrt
+from wrt_drake.task.wrt_library import wrt_set
+
+SIGMA = np.array(HIGH_UNCERTAINTY)
+GRID = PoseGrid.around((0.0, 0.0, 0.0), SIGMA, shape=(21, 21, 13))
+
+
+@pytest.fixture(scope="module")
+def box_search():
+    spec = load_object("box")
+    geometry = object_geometry(spec)
+    return spec, prepare_search(wrt_set(spec, geometry), signed_distance_grid(geometry), GRID, SIGMA,
+                                goal_region(spec))
+
+
+@pytest.fixture(scope="module")
+def drill_search():
+    spec = load_object("power_drill")
+    geometry = object_geometry(spec)
+    return spec, prepare_search(wrt_set(spec, geometry), signed_distance_grid(geometry), GRID, SIGMA,
+                                goal_region(spec))
+
+
+def test_nominal_observations_feel_the_object_where_it_is_and_nothing_where_it_is_not():
+    spec = load_object("can")
+    sdf = signed_distance_grid(object_geometry(spec))
+    offsets = np.array([[0.0, 0.0, 0.0], [0.0, 0.4, 0.0], [0.02, 0.0, 0.0]])
+    nominal = nominal_observations(goal_wrt(spec), sdf, offsets, use_cache=False)
+    tips = [barrett.SENSORS.index(barrett.sensor_by_name(f"f{i}_tip_ft")) for i in (1, 2, 3)]
+    assert nominal.contact_mask[1] == 0                      # the can is 40 cm away: nothing felt
+    assert nominal.contact_mask[0] != 0
+    for row in (0, 2):
+        for slot, k in enumerate(tips):
+            if nominal.contact_mask[row] >> k & 1:
+                # A fingertip reading lies on the can's surface at that offset (radius 33 mm about its axis).
+                p = nominal.tip_location[row, slot]
+                assert abs(np.hypot(p[0] - offsets[row, 0], p[1] - offsets[row, 1]) - 0.033) < 0.006
+
+
+def test_reduction_keeps_contact_sets_apart_and_few_clusters(box_search):
+    _, search = box_search
+    for action in search.actions:
+        obs = action.observations
+        assert 1 <= obs.num_clusters <= 150
+        labels = obs.labels
+        for c in range(obs.num_clusters):
+            assert np.all(labels[labels == c] == c)
+        assert len(np.unique(obs.masks)) <= obs.num_clusters
+        assert np.any(labels != REST)
+
+
+@pytest.mark.parametrize("which", ["box", "drill"])
+def test_deeper_search_never_has_a_higher_root_risk(which, box_search, drill_search):
+    _, search = box_search if which == "box" else drill_search
+    rng = np.random.default_rng(1)
+    beliefs = [Belief.gaussian(GRID, SIGMA), Belief.gaussian(GRID, SIGMA / 2, mean=(0.01, -0.01, 0.1))]
+    beliefs += [Belief(GRID, rng.random(GRID.shape) ** 8)]
+    for belief in beliefs:
+        depth1 = search.search(belief.p, 1).value
+        depth2 = search.search(belief.p, 2).value
+        assert depth2 <= depth1 + 1e-9
+
+
+def test_on_the_long_box_an_end_touch_is_chosen_when_only_x_is_unknown(box_search):
+    spec, search = box_search
+    # y and theta known, x (the long axis) uncertain: the goal grasp in the middle cannot tell x.
+    belief = Belief.gaussian(GRID, (0.05, 0.004, 0.02))
+    result = search.search(belief.p, 1)
+    assert search.actions[result.choice].wrt.kind == "info"
+    assert result.value < result.values[0]                   # better than probing with the goal WRT
+
+
+def test_on_the_drill_at_high_uncertainty_rrg_info_gathers_information(drill_search):
+    spec, search = drill_search
+    procedure = RrgInfo(search, delta=0.1, depth=1)
+    belief = Belief.gaussian(GRID, (0.005, 0.005, SIGMA[2]))  # position known, orientation not
+    decision = procedure.decide(belief, actions_taken=0)
+    assert not decision.final and decision.wrt.kind in ("info", "reorient")
