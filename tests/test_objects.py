@@ -140,12 +140,13 @@ def test_goal_grasp_encloses_the_object(name):
     # H y (the squeeze direction) horizontal; H z horizontal (side grasp) or pointing down (top grasp)
     assert abs(R[2, 1]) < 1e-9
     assert abs(R[2, 2]) < 1e-9 or R[2, 2] == pytest.approx(-1.0)
-    # palm centre (z = 0.08 in H) outside the object; trimesh: positive inside, negative outside
-    assert geo.signed_distance(_hand_point(X_OH, 0.080))[0] <= 0.0
+    # palm centre (z = 0.08 in H) outside the object or touching it (the can's palm rests on it);
+    # trimesh: positive inside, negative outside
+    assert geo.signed_distance(_hand_point(X_OH, 0.080))[0] <= 1e-9
     # the palm disc (radius 45 mm) does not penetrate the object either
     a = np.linspace(0, 2 * np.pi, 16, endpoint=False)
     disc = [X_OH[:3, :3] @ [r * np.cos(t), r * np.sin(t), 0.08] + X_OH[:3, 3] for r in (0.02, 0.045) for t in a]
-    assert geo.signed_distance(np.array(disc)).max() <= 0.0
+    assert geo.signed_distance(np.array(disc)).max() <= 1e-9
     # the grasp centre is near the object, and the fingers' reach along H z passes through it
     assert geo.signed_distance(_hand_point(X_OH, 0.12))[0] > -0.03
     depths = np.linspace(0.085, 0.16, 76)

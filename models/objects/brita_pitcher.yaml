@@ -40,4 +40,7 @@ goal_grasp:
   spread_deg: 0
   # Straight along the handle's axis from 0.10 m behind it.
   approach: {direction: [0, 0, 1], distance_m: 0.10}
-  tolerance: {x_m: 0.01, y_m: 0.012, theta_deg: 10}
+  # x_O has a large component (cos 30) along the handle's axis: with the grip 7-9 mm farther from the palm
+  # than assumed the fingers pull it in only part way, the grasp ends at dx = -7..-9 mm and the pitcher
+  # swings out when lifted, so x is 6 mm (verified with both robots at +-0.8 and +-1.0 half-width).
+  tolerance: {x_m: 0.006, y_m: 0.012, theta_deg: 10}

@@ -10,13 +10,20 @@ friction: 0.6
 pieces:
   - {kind: cylinder, name: body, radius_m: 0.033, length_m: 0.122, xyz_m: [0, 0, 0.061]}
 goal_grasp:
-  # Side grasp from -x: H z = +x_O (toward the can), H y = +y_O, H x = -z_O. Palm 5 mm from the can,
-  # fingers wrap it at mid height (F1 at z=0.09, F3 at 0.065, F2 at 0.04).
-  xyz_m: [-0.118, 0, 0.065]
+  # Side grasp from -x: H z = +x_O (toward the can), H y = +y_O, H x = -z_O. The palm touches the can
+  # (palm surface at x = -0.033), fingers wrap it at mid height (F1 at z=0.09, F3 at 0.065, F2 at 0.04).
+  # With the palm 5 mm off, the fingertips met the can behind its axis and the squeeze (a fixed angle past
+  # first contact) was used up pulling the can into the palm, so a can 4 mm farther than assumed slipped
+  # out when lifted; against the palm the squeeze grips it.
+  xyz_m: [-0.113, 0, 0.065]
   rpy_deg: [0, 90, 0]
   spread_deg: 0
   # Approach along H (1, 0, 1): forward and down from a stand-off 0.15 m back and above, so the transit
   # from the start pose ends clear of the object and the table (with a level stand-off 0.10 m back the
   # open fingers swept into the object or the table during the transit).
   approach: {direction: [1, 0, 1], distance_m: 0.15}
-  tolerance: {x_m: 0.025, y_m: 0.03, theta_deg: 180}
+  # Verified (floating hand and WAM): offsets of +-0.8 and +-1.0 half-width in x or y are lifted whenever
+  # they end in the region. x is the depth along the approach: with the can more than ~7 mm farther than
+  # assumed the fingers pull it onto the palm (so it still ends near dx = 0) but the squeeze is spent and
+  # it drops, so x stays at 6 mm; across (y) it holds to +-22 mm.
+  tolerance: {x_m: 0.006, y_m: 0.02, theta_deg: 180}

@@ -20,9 +20,11 @@ pieces:
   - {kind: box, name: post_left, size_m: [0.02, 0.03, 0.09], xyz_m: [-0.09, 0, 0.325]}
   - {kind: box, name: post_right, size_m: [0.02, 0.03, 0.09], xyz_m: [0.09, 0, 0.325]}
 goal_grasp:
-  # Top grasp on the bar: H z = -z_O, H y = -y_O, H x = +x_O (the start pose's orientation, so the transit only translates) (across the bar), palm 25 mm above the bar; the
-  # fingertips sweep down past the bar (clearing the lid, 0.20 m below H) and hook under it.
-  xyz_m: [0, 0, 0.487]
+  # Top grasp on the bar: H z = -z_O, H y = -y_O, H x = +x_O (the start pose's orientation, so the transit only translates) (across the bar), palm 8 mm above the bar; the
+  # fingertips sweep down past the bar (clearing the lid) and hook under it. (With the palm 25 mm above
+  # the bar it sat loose between the fingers and a bar 6 mm off in y ended up to 26 mm off in the hand;
+  # with the palm on the bar the fingertips met the lid.)
+  xyz_m: [0, 0, 0.470]
   rpy_deg: [180, 0, 0]
   spread_deg: 0
   # Approach along H (1, 0, 1): forward and down from a stand-off 0.15 m back and above, so the transit

@@ -16,7 +16,7 @@ pieces:
 goal_grasp:
   # Side grasp from -x on the 65 x 125 mm face; fingers squeeze the 65 mm width along y_O. The palm is
   # 0.2 mm off the face: the fingertips wrap the far corners and the squeeze pulls the box ~1 cm into the
-  # (soft point-contact) palm, so with the palm further off the grasp ends outside the 12 mm x tolerance.
+  # (soft point-contact) palm, so with the palm further off the grasp ends outside the x tolerance.
   xyz_m: [-0.1177, 0, 0.065]
   rpy_deg: [0, 90, 0]
   spread_deg: 0
@@ -24,4 +24,7 @@ goal_grasp:
   # from the start pose ends clear of the object and the table (with a level stand-off 0.10 m back the
   # open fingers swept into the object or the table during the transit).
   approach: {direction: [1, 0, 1], distance_m: 0.15}
-  tolerance: {x_m: 0.012, y_m: 0.01, theta_deg: 8}
+  # x is the depth along the approach: with the box 10-12 mm farther than assumed the fingertips pull it
+  # onto the palm (it still ends near dx = 0) but the squeeze is spent and the WAM dropped it, so x is
+  # 8 mm (held to +9 mm with both robots).
+  tolerance: {x_m: 0.008, y_m: 0.01, theta_deg: 8}

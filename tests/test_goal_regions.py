@@ -1,0 +1,63 @@
+"""The goal regions are sound: a grasp that ends inside an object's goal region holds the object when lifted.
+
+For every object and both robots the goal WRT is run with the object displaced from its estimate by 0.8 of
+each half-width of its goal region, one axis at a time (x, y, and theta for objects that are not
+rotationally symmetric). Every run that ends inside the region must lift the object (the paper: "the goal
+region for each object was hand-chosen to guarantee that being within the goal region ensures a stable
+grasp"). The region must also not be empty of successes: offsets of half the x and y half-widths succeed.
+(The regions were chosen by also checking +-1.0 of each half-width with both robots.)
+"""
+
+import pytest
+
+from wrt_drake.objects.spec import list_objects, load_object
+from wrt_drake.scenario import scenario_from_dict
+from wrt_drake.systems.episode import execute_wrt
+
+ROBOTS = ("floating", "wam")
+HALF_WIDTH_SIGN = {"floating": (1.0,), "wam": (-1.0,)}
+
+
+def _offsets(name: str, fraction: float, with_theta: bool, signs=(1.0, -1.0)):
+    spec = load_object(name)
+    tol = spec.goal_grasp.tolerance
+    offsets = [(s * fraction * tol.x_m, 0.0, 0.0) for s in signs] + [(0.0, s * fraction * tol.y_m, 0.0) for s in signs]
+    if with_theta and not spec.rotational_symmetry:
+        offsets += [(0.0, 0.0, s * fraction * tol.theta_deg) for s in signs]
+    return offsets
+
+
+def _run(robot: str, name: str, offset):
+    scenario = scenario_from_dict({"robot": robot, "object": name,
+                                   "true_pose": {"x_m": offset[0], "y_m": offset[1], "theta_deg": offset[2]}})
+    return execute_wrt(scenario, lift=True)
+
+
+def _describe(run) -> str:
+    e = run.grasp_error
+    error = "none" if e is None else f"dx={e.dx * 1e3:+.1f} mm dy={e.dy * 1e3:+.1f} mm dtheta={e.dtheta:+.3f} rad"
+    return f"status={run.status} in_region={run.in_goal_region} lifted={run.lifted} {error} {run.message}"
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+@pytest.mark.parametrize("name", list_objects())
+def test_inside_the_goal_region_means_held_when_lifted(robot, name):
+    """At +-0.8 of each half-width every run that ends in the region is lifted."""
+    failures = []
+    for offset in _offsets(name, 0.8, with_theta=True):
+        run = _run(robot, name, offset)
+        assert run.status == "done", f"offset {offset}: {_describe(run)}"
+        if run.in_goal_region and not run.lifted:
+            failures.append(f"offset {offset}: {_describe(run)}")
+    assert not failures, "ended in the goal region but dropped when lifted:\n" + "\n".join(failures)
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+@pytest.mark.parametrize("name", list_objects())
+def test_half_width_offsets_succeed(robot, name):
+    """At 0.5 of the x and y half-widths the grasp ends in the region and lifts the object. To keep the
+    suite short each robot takes one sign (floating +, WAM -), so both signs of each axis are covered."""
+    failures = [f"offset {offset}: {_describe(run)}"
+                for offset in _offsets(name, 0.5, with_theta=False, signs=HALF_WIDTH_SIGN[robot])
+                for run in [_run(robot, name, offset)] if not run.success]
+    assert not failures, "offsets inside the region did not succeed:\n" + "\n".join(failures)
