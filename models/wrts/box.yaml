@@ -1,0 +1,39 @@
+# Information WRTs of the box (the goal WRT comes from models/objects/box.yaml).
+# Waypoints are hand poses X_OH in the object frame O (H z = palm normal, palm surface at z_H = 0.080).
+# Generated with wrt_drake.task.wrt_library.touch_waypoints: [high above the stand-off,] stand-off
+# behind the face, then the palm through to past the face (the guarded move stops at the first contact).
+object: box
+wrts:
+  - name: end_touch_minus_x
+    kind: info
+    description: >-
+      The -x end face (toward the robot): palm first along +x and 45 deg down onto its top edge; informs
+      the displacement along the long axis (x), which the goal grasp of the middle cannot see.
+    spread_deg: 0
+    preshape_deg: 0
+    waypoints:
+      - {xyz_m: [-0.2773, 0, 0.2073], rpy_deg: [180, 45, 180]}
+      - {xyz_m: [-0.1712, 0, 0.1012], rpy_deg: [180, 45, 180]}
+  - name: end_touch_plus_x
+    kind: info
+    description: >-
+      The +x end face (far side), horizontal palm-first touch at mid height sweeping toward -x; informs x
+      (and theta through the fingers closing on the long sides). Out of the WAM's reach.
+    spread_deg: 0
+    preshape_deg: 0
+    waypoints:
+      - {xyz_m: [0.33, 0, 0.3], rpy_deg: [0, 90, -180]}
+      - {xyz_m: [0.33, 0, 0.058], rpy_deg: [0, 90, -180]}
+      - {xyz_m: [0.17, 0, 0.058], rpy_deg: [0, 90, -180]}
+  - name: side_touch_minus_y
+    kind: info
+    description: >-
+      The -y long face near the -x end (x = -0.09), horizontal palm-first touch at mid height sweeping
+      toward +y; informs y at that end, hence theta together with the goal grasp's pinch of the middle;
+      the fingertips may also find the end face.
+    spread_deg: 0
+    preshape_deg: 0
+    waypoints:
+      - {xyz_m: [-0.09, -0.21, 0.3], rpy_deg: [0, -90, -90]}
+      - {xyz_m: [-0.09, -0.21, 0.058], rpy_deg: [0, -90, -90]}
+      - {xyz_m: [-0.09, -0.05, 0.058], rpy_deg: [0, -90, -90]}

@@ -1,0 +1,27 @@
+# Information WRTs of the can (the goal WRT comes from models/objects/can.yaml).
+# Waypoints are hand poses X_OH in the object frame O (H z = palm normal, palm surface at z_H = 0.080).
+# Generated with wrt_drake.task.wrt_library.touch_waypoints: [high above the stand-off,] stand-off
+# behind the face, then the palm through to past the face (the guarded move stops at the first contact).
+object: can
+wrts:
+  - name: side_touch_minus_y
+    kind: info
+    description: >-
+      The -y side of the can at mid height (z = 0.061), palm first sweeping toward +y; the can is
+      symmetric, so this one side touch gives y and, with the fingers wrapping it, x.
+    spread_deg: 0
+    preshape_deg: 0
+    waypoints:
+      - {xyz_m: [0, -0.213, 0.3], rpy_deg: [0, -90, -90]}
+      - {xyz_m: [0, -0.213, 0.061], rpy_deg: [0, -90, -90]}
+      - {xyz_m: [0, -0.053, 0.061], rpy_deg: [0, -90, -90]}
+  - name: side_touch_plus_y
+    kind: info
+    description: >-
+      The +y side of the can at mid height, palm first sweeping toward -y; y and, through the fingers, x.
+    spread_deg: 0
+    preshape_deg: 0
+    waypoints:
+      - {xyz_m: [0, 0.213, 0.3], rpy_deg: [0, -90, 90]}
+      - {xyz_m: [0, 0.213, 0.061], rpy_deg: [0, -90, 90]}
+      - {xyz_m: [0, 0.053, 0.061], rpy_deg: [0, -90, 90]}

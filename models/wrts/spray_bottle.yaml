@@ -1,0 +1,39 @@
+# Information WRTs of the spray_bottle (the goal WRT comes from models/objects/spray_bottle.yaml).
+# Waypoints are hand poses X_OH in the object frame O (H z = palm normal, palm surface at z_H = 0.080).
+# Generated with wrt_drake.task.wrt_library.touch_waypoints: [high above the stand-off,] stand-off
+# behind the face, then the palm through to past the face (the guarded move stops at the first contact).
+object: spray_bottle
+wrts:
+  - name: side_touch_minus_y
+    kind: info
+    description: >-
+      The flat -y side of the body at z = 0.085, palm first sweeping toward +y, fingers spread along x so
+      they close on the rounded ends; informs y and theta (the flat side) and x.
+    spread_deg: 0
+    preshape_deg: 0
+    waypoints:
+      - {xyz_m: [0, -0.2075, 0.4], rpy_deg: [0, -90, -90]}
+      - {xyz_m: [0, -0.2075, 0.085], rpy_deg: [0, -90, -90]}
+      - {xyz_m: [0, -0.0475, 0.085], rpy_deg: [0, -90, -90]}
+  - name: side_touch_plus_y
+    kind: info
+    description: >-
+      The flat +y side of the body at z = 0.085, palm first sweeping toward -y; informs y, theta and x
+      like side_touch_minus_y.
+    spread_deg: 0
+    preshape_deg: 0
+    waypoints:
+      - {xyz_m: [0, 0.2075, 0.4], rpy_deg: [0, -90, 90]}
+      - {xyz_m: [0, 0.2075, 0.085], rpy_deg: [0, -90, 90]}
+      - {xyz_m: [0, 0.0475, 0.085], rpy_deg: [0, -90, 90]}
+  - name: front_touch_plus_x
+    kind: info
+    description: >-
+      The rounded front (+x) end of the body at z = 0.085, palm first sweeping toward -x from the far
+      side; informs x, which the goal grasp from behind gets only from the palm (floating hand only).
+    spread_deg: 0
+    preshape_deg: 0
+    waypoints:
+      - {xyz_m: [0.23, 0, 0.4], rpy_deg: [0, 90, -180]}
+      - {xyz_m: [0.23, 0, 0.085], rpy_deg: [0, 90, -180]}
+      - {xyz_m: [0.07, 0, 0.085], rpy_deg: [0, 90, -180]}

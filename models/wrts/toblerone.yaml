@@ -1,0 +1,40 @@
+# Information WRTs of the toblerone (the goal WRT comes from models/objects/toblerone.yaml).
+# Waypoints are hand poses X_OH in the object frame O (H z = palm normal, palm surface at z_H = 0.080).
+# Generated with wrt_drake.task.wrt_library.touch_waypoints: [high above the stand-off,] stand-off
+# behind the face, then the palm through to past the face (the guarded move stops at the first contact).
+object: toblerone
+wrts:
+  - name: slant_touch_minus_x
+    kind: info
+    description: >-
+      The -x slanted face (outward normal (-0.866, -0.5)) at z = 0.07, palm first along its inward normal;
+      the goal's top pinch touches the flat +y face and the apex, so this face gives the displacement
+      across it and the prism's turn.
+    spread_deg: 0
+    preshape_deg: 0
+    waypoints:
+      - {xyz_m: [-0.1721, -0.09, 0.4], rpy_deg: [0, -90, -149.999]}
+      - {xyz_m: [-0.1721, -0.09, 0.07], rpy_deg: [0, -90, -149.999]}
+      - {xyz_m: [-0.0336, -0.01, 0.07], rpy_deg: [0, -90, -149.999]}
+  - name: slant_touch_plus_x
+    kind: info
+    description: >-
+      The +x slanted face (outward normal (0.866, -0.5)) at z = 0.07, palm first along its inward normal
+      from the far side; the mirror of slant_touch_minus_x (floating hand only).
+    spread_deg: 0
+    preshape_deg: 0
+    waypoints:
+      - {xyz_m: [0.1721, -0.09, 0.4], rpy_deg: [0, -90, -30.001]}
+      - {xyz_m: [0.1721, -0.09, 0.07], rpy_deg: [0, -90, -30.001]}
+      - {xyz_m: [0.0336, -0.01, 0.07], rpy_deg: [0, -90, -30.001]}
+  - name: flat_touch_plus_y
+    kind: info
+    description: >-
+      The flat +y face at z = 0.07, palm first sweeping toward -y, fingers spread along x; informs y and
+      theta (the palm lies on the face) and x through the fingertips on the edges.
+    spread_deg: 0
+    preshape_deg: 0
+    waypoints:
+      - {xyz_m: [0, 0.2081, 0.4], rpy_deg: [0, -90, 90]}
+      - {xyz_m: [0, 0.2081, 0.07], rpy_deg: [0, -90, 90]}
+      - {xyz_m: [0, 0.0481, 0.07], rpy_deg: [0, -90, 90]}
