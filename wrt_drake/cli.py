@@ -11,6 +11,7 @@ Examples:
   wrt-drake simulate --object-file my_mug.yaml --json
   wrt-drake simulate --object box --html replay.html    save a Meshcat replay to open in a browser
   wrt-drake simulate --object power_drill --policy rrg-goal --uncertainty high --seed 3
+  wrt-drake diagnose --object box --goal-only             which poses the goal WRT alone cannot tell apart
 """
 
 from __future__ import annotations
@@ -62,6 +63,22 @@ def build_parser() -> argparse.ArgumentParser:
     simulate.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     simulate.add_argument("--meshcat", action="store_true", help="serve the simulation live in Meshcat (localhost)")
     simulate.add_argument("--html", metavar="FILE", help="save a self-contained Meshcat replay of the episode")
+
+    diag = commands.add_parser(
+        "diagnose", help="check that the object's WRTs can tell every non-goal pose from the goal pose",
+        description="The informativeness diagnostic of the paper's section III-D: for every non-goal pose w_j of "
+                    "the grid and the goal pose w_k (the nominal pose), some WRT must make the observation "
+                    "distributions differ (Bhattacharyya coefficient I_jk < 1) both when instantiated at w_j "
+                    "and at w_k. Lists the poses no WRT tells apart. Exit status 0 when the condition holds.")
+    which = diag.add_mutually_exclusive_group(required=True)
+    which.add_argument("--object", metavar="NAME")
+    which.add_argument("--object-file", metavar="FILE")
+    diag.add_argument("--goal-only", action="store_true", help="check the goal WRT alone")
+    diag.add_argument("--uncertainty", choices=("low", "high"), default="high",
+                      help="the grid spans +-3 sigma of this initial uncertainty (default high)")
+    diag.add_argument("--shape", nargs=3, type=int, default=(21, 21, 13), metavar=("NX", "NY", "NT"),
+                      help="grid cells (default 21 21 13)")
+    diag.add_argument("--json", action="store_true")
     return parser
 
 
@@ -80,6 +97,9 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "simulate":
             from wrt_drake.app import simulate
             return simulate.main(args)
+        if args.command == "diagnose":
+            from wrt_drake.app import diagnose
+            return diagnose.main(args)
     except (ConfigError, ObjectSpecError, UnknownObjectError, BrokenMeshError, FileNotFoundError) as error:
         print(f"wrt-drake {args.command}: error: {error}", file=sys.stderr)
         return 2

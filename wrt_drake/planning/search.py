@@ -65,6 +65,11 @@ class OffsetIndex:
         dx, dy = cells[:, 0] - xh, cells[:, 1] - yh
         ox, oy = c * dx + s * dy, -s * dx + c * dy
         ot = (cells[:, 2] - th + np.pi) % (2 * np.pi) - np.pi
+        return self.flat_index(ox, oy, ot)
+
+    def flat_index(self, ox, oy, ot) -> np.ndarray:
+        """Flat index of the offsets (ox, oy, ot) rounded to the offset lattice, -1 outside it."""
+        g = self.grid
         spacing = g.spacing
         nx, ny, nt = g.shape
         i = np.rint(ox / spacing[0] + (nx - 1) / 2).astype(np.int64)
