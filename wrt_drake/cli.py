@@ -55,9 +55,9 @@ def build_parser() -> argparse.ArgumentParser:
                                "pose is drawn from the initial belief with the seed (unless --offset gives it)")
     simulate.add_argument("--depth", type=int, default=2, metavar="D",
                           help="with --policy rrg-info[-entropy]: lookahead search depth (default 2)")
-    simulate.add_argument("--uncertainty", choices=("low", "high"),
-                          help="initial belief: low = 1 cm, 1 cm, 3 deg; high = 5 cm, 5 cm, 30 deg (default: the "
-                               "scenario's, low)")
+    simulate.add_argument("--uncertainty", choices=("low", "high", "none"),
+                          help="initial belief: low = 1 cm, 1 cm, 3 deg; high = 5 cm, 5 cm, 30 deg; none = the pose "
+                               "is known (default: the scenario's, low)")
     simulate.add_argument("--target-success", type=float, default=0.9, metavar="P",
                           help="with --policy rrg-goal: grasp once the risk is below 1 - P (default 0.9)")
     simulate.add_argument("--json", action="store_true", help="print one JSON object instead of text")

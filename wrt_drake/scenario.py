@@ -90,7 +90,7 @@ class ExecutionConfig:
 
 
 #: The paper's initial uncertainty levels, standard deviations in x (m), y (m), theta (deg).
-UNCERTAINTY_LEVELS = {"low": (0.01, 0.01, 3.0), "high": (0.05, 0.05, 30.0)}
+UNCERTAINTY_LEVELS = {"low": (0.01, 0.01, 3.0), "high": (0.05, 0.05, 30.0), "none": (0.001, 0.001, 0.1)}
 
 
 @dataclass
@@ -98,7 +98,7 @@ class BeliefConfig:
     """The estimator's pose grid and initial belief.
 
     ``uncertainty``: the paper's initial Gaussian, ``low`` (1 cm, 1 cm, 3 deg) or ``high`` (5 cm, 5 cm,
-    30 deg), centred on the nominal pose; ``shape``: grid cells in x, y, theta; ``num_sigma``: the grid spans
+    30 deg), centred on the nominal pose, or ``none`` (the pose is known: 1 mm, 1 mm, 0.1 deg); ``shape``: grid cells in x, y, theta; ``num_sigma``: the grid spans
     this many standard deviations each way (theta capped at the full circle, where it wraps).
     """
 

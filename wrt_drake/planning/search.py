@@ -7,8 +7,10 @@ with every WRT considered only at the MAP pose ``w_hat(b)``. Observations are th
 from ``w_hat`` carries label ``c``, and the search-time update ``SE(b, o_c, tau_j)`` keeps exactly those cells
 (the nominal observations are the centres of the observation model's Gaussians; search ignores the arm
 pose and the swept path, as the paper does). Belief-dependent sub-sampling: only the most likely clusters
-whose probabilities sum past ``coverage`` (0.5) are expanded, their probabilities renormalised. The
-entropy variant puts ``H(b)`` instead of the risk at the leaves.
+whose probabilities sum past ``coverage`` (0.5) are expanded, their probabilities renormalised.
+Belief-dependent clustering, at the root only: observations leading to beliefs whose standard deviations
+agree within ``variance_tolerance`` in every dimension are merged into one branch. The entropy variant puts
+``H(b)`` instead of the risk at the leaves.
 
 Everything is indexed by the offset of each cell from the node's MAP pose, computed once per node and
 shared by all WRTs: labels and the goal set ``W_G`` are then gathers from per-WRT (and per-object) tables.
@@ -86,10 +88,11 @@ class LookaheadSearch:
     """``rho_D`` over a set of WRTs for one object (see the module docstring)."""
 
     def __init__(self, grid: PoseGrid, actions: list[SearchAction], region: GoalRegion, coverage: float = 0.5,
-                 leaf: str = "risk"):
+                 leaf: str = "risk", variance_tolerance: float = 0.2):
         if leaf not in ("risk", "entropy"):
             raise ValueError(f"leaf must be 'risk' or 'entropy', got {leaf!r}")
         self.grid, self.actions, self.region, self.coverage, self.leaf = grid, actions, region, coverage, leaf
+        self.variance_tolerance = variance_tolerance
         self.index = OffsetIndex(grid)
         centre = np.zeros(3)
         self._goal_offsets = goal_set(grid, centre, region).ravel()  # W_G in offsets from w_hat
@@ -104,7 +107,38 @@ class LookaheadSearch:
         goal = np.append(self._goal_offsets, False)[offsets]
         return float(1.0 - p[goal].sum())
 
-    def value(self, support: np.ndarray, p: np.ndarray, depth: int) -> tuple[float, int, list]:
+    def _merge_by_variance(self, support: np.ndarray, p: np.ndarray, obs: np.ndarray) -> np.ndarray:
+        """Belief-dependent clustering (root only): observations whose resulting beliefs have similar
+        standard deviations in every dimension (within ``variance_tolerance``, relative, in cells) are
+        merged. The per-observation moments come from one weighted bincount per coordinate."""
+        seen = obs >= 0
+        if not seen.any():
+            return obs
+        labels, inverse = np.unique(obs[seen], return_inverse=True)
+        if len(labels) < 2:
+            return obs
+        cells = self.index.cells[support[seen]]
+        w = p[seen]
+        centre_theta = cells[int(np.argmax(w)), 2]
+        coords = np.stack([cells[:, 0], cells[:, 1], (cells[:, 2] - centre_theta + np.pi) % (2 * np.pi) - np.pi], 1)
+        mass = np.bincount(inverse, weights=w)
+        first = np.stack([np.bincount(inverse, weights=w * coords[:, a]) for a in range(3)], 1) / mass[:, None]
+        second = np.stack([np.bincount(inverse, weights=w * coords[:, a] ** 2) for a in range(3)], 1) / mass[:, None]
+        stds = np.sqrt(np.maximum(second - first ** 2, 0.0)) / self.grid.spacing
+        target = labels.copy()
+        representatives: list[int] = []
+        for index in range(len(labels)):
+            for r in representatives:
+                if np.all(np.abs(stds[index] - stds[r]) <= self.variance_tolerance * np.maximum(stds[r], 1.0)):
+                    target[index] = labels[r]
+                    break
+            else:
+                representatives.append(index)
+        merged = obs.copy()
+        merged[seen] = target[inverse]
+        return merged
+
+    def value(self, support: np.ndarray, p: np.ndarray, depth: int, root: bool = False) -> tuple[float, int, list]:
         """``(rho_depth(b), best WRT index, per-WRT values)`` for the belief with mass ``p`` on the cells
         ``support`` (beliefs in the tree are sparse: an observation keeps only its cluster's cells)."""
         self.nodes += 1
@@ -114,6 +148,8 @@ class LookaheadSearch:
         values = []
         for labels in self._labels:
             obs = labels[offsets]
+            if root and self.variance_tolerance > 0:
+                obs = self._merge_by_variance(support, p, obs)
             seen = obs >= 0
             probs = np.bincount(obs[seen], weights=p[seen]) if seen.any() else np.zeros(0)
             order = np.argsort(probs)[::-1]
@@ -143,5 +179,5 @@ class LookaheadSearch:
         flat = np.asarray(p, dtype=float).ravel()
         support = np.nonzero(flat > 1e-12 * flat.max())[0]
         weights = flat[support] / flat[support].sum()
-        value, choice, values = self.value(support, weights, depth)
+        value, choice, values = self.value(support, weights, depth, root=True)
         return SearchResult(choice=choice, value=value, values=values, nodes=self.nodes)
