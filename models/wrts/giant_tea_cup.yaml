@@ -7,14 +7,14 @@ wrts:
   - name: body_touch_minus_y
     kind: info
     description: >-
-      The -y side of the body at z = 0.065, palm first sweeping toward +y, fingers spread along x (F3
+      The -y side of the body at z = 0.08  palm first sweeping toward +y, fingers spread along x (F3
       toward the handle); informs y and x of the body; the handle side fingertip may feel the handle.
     spread_deg: 0
     preshape_deg: 0
     waypoints:
-      - {xyz_m: [0, -0.245, 0.4], rpy_deg: [0, -90, -90]}
-      - {xyz_m: [0, -0.245, 0.065], rpy_deg: [0, -90, -90]}
-      - {xyz_m: [0, -0.085, 0.065], rpy_deg: [0, -90, -90]}
+      - {xyz_m: [0, -0.225, 0.3], rpy_deg: [0, -90, -90]}
+      - {xyz_m: [0, -0.225, 0.08], rpy_deg: [0, -90, -90]}
+      - {xyz_m: [0, -0.085, 0.08], rpy_deg: [0, -90, -90]}
   - name: handle_touch_plus_y
     kind: info
     description: >-

@@ -196,12 +196,15 @@ def hand_rotation(approach_O, finger_axis_O) -> np.ndarray:
 
 
 def touch_waypoints(face_point_O, approach_O, finger_axis_O, *, standoff: float = DEFAULT_STANDOFF_M,
-                    overshoot: float = DEFAULT_OVERSHOOT_M, high_z: float | None = DEFAULT_HIGH_Z_M) -> np.ndarray:
+                    overshoot: float = DEFAULT_OVERSHOOT_M, high_z: float | None = DEFAULT_HIGH_Z_M,
+                    via_O=()) -> np.ndarray:
     """Hand waypoints (K, 4, 4) of a palm-first touch of the face point ``face_point_O`` along ``approach_O``.
 
     Final pose: palm ``overshoot`` past the face, ``p_H = p - (PALM_Z_M - overshoot) a``; stand-off:
     ``p_H = p - (PALM_Z_M + standoff) a``. If ``high_z`` is given and above the stand-off, a first waypoint
     right above the stand-off at height ``high_z`` makes the hand turn high and descend behind the face.
+    ``via_O``: positions passed through before that, in the final orientation (e.g. straight up from the start
+    pose, so the transit to a far-side face passes high over a tall object).
     """
     R = hand_rotation(approach_O, finger_axis_O)
     a = R[:, 2]
@@ -211,6 +214,7 @@ def touch_waypoints(face_point_O, approach_O, finger_axis_O, *, standoff: float 
     points = [start, final]
     if high_z is not None and high_z > start[2] + 1e-6:
         points.insert(0, np.array([start[0], start[1], high_z]))
+    points = [np.asarray(v, dtype=float) for v in via_O] + points
     return np.stack([poses.transform(R, q) for q in points])
 
 

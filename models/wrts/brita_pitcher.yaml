@@ -1,0 +1,61 @@
+# Information and re-orientation WRTs of the brita_pitcher (the goal WRT comes from models/objects/brita_pitcher.yaml).
+# Waypoints are hand poses X_OH in the object frame O (H z = palm normal, palm surface at z_H = 0.080).
+# Generated with wrt_drake.task.wrt_library.touch_waypoints: [high above the stand-off,] stand-off
+# behind the face, then the palm through to past the face (the guarded move stops at the first contact).
+object: brita_pitcher
+wrts:
+  - name: body_touch_minus_v
+    kind: info
+    description: >-
+      The body's long flat side facing -v (v = (0.5, 0.866), the side away from the handle) at z = 0.12,
+      palm first along +v, fingers spread along the body's long axis so they close on its ends; informs
+      the displacement across the body and, with the fingertips, along it and its turn.
+    spread_deg: 0
+    preshape_deg: 0
+    waypoints:
+      - {xyz_m: [-0.1165, -0.2018, 0.45], rpy_deg: [0, -90, -120]}
+      - {xyz_m: [-0.1165, -0.2018, 0.12], rpy_deg: [0, -90, -120]}
+      - {xyz_m: [-0.0365, -0.0632, 0.12], rpy_deg: [0, -90, -120]}
+  - name: top_touch
+    kind: info
+    description: >-
+      Palm down onto the lid over the body's centre, then the fingers (spread across the body, along v)
+      close on its long flat sides; informs the offset across the body and its orientation theta.
+    spread_deg: 0
+    preshape_deg: 0
+    waypoints:
+      - {xyz_m: [0, 0, 0.44], rpy_deg: [180, 0, 150]}
+      - {xyz_m: [0, 0, 0.31], rpy_deg: [180, 0, 150]}
+  - name: spout_end_touch
+    kind: info
+    description: >-
+      The body's spout end (the +u end face, u = (0.866, -0.5)) at z = 0.12, palm first along -u from the
+      far side; informs the displacement along the body's long axis (floating hand only).
+    spread_deg: 0
+    preshape_deg: 0
+    waypoints:
+      - {xyz_m: [0.2213, -0.1277, 0.45], rpy_deg: [0, 90, 150]}
+      - {xyz_m: [0.2213, -0.1277, 0.12], rpy_deg: [0, 90, 150]}
+      - {xyz_m: [0.0827, -0.0477, 0.12], rpy_deg: [0, 90, 150]}
+  - name: reorient_plus_45
+    kind: reorient
+    description: >-
+      Re-orientation: grasp the body from above over its centre of mass (the palm on the lid, the fingers
+      across the body onto its long sides) and turn the pitcher by +45 deg about the vertical through its
+      centre of mass, bringing a handle that faces away back toward the robot.
+    spread_deg: 0
+    preshape_deg: 0
+    reorientation_angle_deg: 45
+    waypoints:
+      - {xyz_m: [-0.004, 0.002, 0.44], rpy_deg: [180, 0, 150]}
+      - {xyz_m: [-0.004, 0.002, 0.32], rpy_deg: [180, 0, 150]}
+  - name: reorient_minus_45
+    kind: reorient
+    description: >-
+      Re-orientation: the same top grasp over the centre of mass, turning the pitcher by -45 deg.
+    spread_deg: 0
+    preshape_deg: 0
+    reorientation_angle_deg: -45
+    waypoints:
+      - {xyz_m: [-0.004, 0.002, 0.44], rpy_deg: [180, 0, 150]}
+      - {xyz_m: [-0.004, 0.002, 0.32], rpy_deg: [180, 0, 150]}
