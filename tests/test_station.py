@@ -122,3 +122,21 @@ def test_an_unreachable_wrt_is_reported_not_skipped():
     assert run.status == "unreachable"
     assert "far_side" in run.message and "out of reach" in run.message
     assert run.observation is None
+
+
+@pytest.mark.parametrize("robot", ["floating", "wam"])
+def test_a_reorientation_wrt_turns_the_object_by_its_angle(robot):
+    from wrt_drake.task.wrt import REORIENT
+    from wrt_drake.task.wrt_library import wrt_set
+
+    runner = StationRunner(_scenario(robot, "power_drill"))
+    turns = [w for w in wrt_set(runner.station.object_spec, runner.station.object_geometry) if w.kind == REORIENT]
+    assert turns, "the drill has no re-orientation WRT"
+    wrt = turns[0]
+    run = runner.execute(wrt, runner.station.X_WO_nominal, lift=False)
+    assert run.status == "done", run.message
+    before, after = (poses.planar_pose_from_matrix(X) for X in (run.X_WO_before, run.X_WO_after))
+    turned = (after[2] - before[2] + np.pi) % (2 * np.pi) - np.pi
+    assert turned == pytest.approx(wrt.reorientation_angle, abs=np.deg2rad(5.0))
+    assert run.X_WO_after[2, 2] > np.cos(np.deg2rad(5.0))            # still standing
+    assert np.linalg.norm(after[:2] - before[:2]) < 0.02              # turned about its centre of mass, in place

@@ -13,7 +13,9 @@ Ports (the same names face the simulated station and the hardware interface):
   joint angles), ``result`` (ExecutionResult or None until the request is done).
 
 The state machine lives in :class:`ExecutorMemory`, one abstract state; phases are ``idle``, ``retreat``,
-``preshape``, ``follow``, ``close``, ``squeeze``, ``lift``, ``hold``, ``done``.
+``preshape``, ``follow``, ``close``, ``squeeze``, ``lift``, ``hold``, ``done``; a re-orientation WRT goes from
+``squeeze`` through ``turn`` (raise, turn about the vertical through the hand, set down), ``release`` and
+``withdraw`` instead of lifting.
 """
 
 from __future__ import annotations
@@ -25,13 +27,17 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from wrt_drake import poses
 from wrt_drake.robot import hand_layout
 from wrt_drake.scenario import ExecutionConfig
 from wrt_drake.systems.kinematics import ArmKinematics, Unreachable
 from wrt_drake.task.observation import ARM_ASPECT, FINGER_ASPECTS, Aspect, Observation, TactileFrame
-from wrt_drake.task.wrt import WorldRelativeTrajectory
+from wrt_drake.task.wrt import REORIENT, WorldRelativeTrajectory
 
 STALL_RAD = 0.25  # a finger lagging its command by this much is blocked (e.g. by an unsensed surface)
+REORIENT_RAISE_M = 0.015    # how high a re-orientation lifts the object before turning it
+REORIENT_RELEASE_S = 0.3    # time to open the fingers after setting it down
+REORIENT_WITHDRAW_M = 0.08  # how far the open hand backs off upward afterwards
 
 
 @dataclass(frozen=True)
@@ -342,7 +348,7 @@ class WrtExecutor(LeafSystem):
         if any(active) and t - memory.phase_t0 < 3.0:
             return
         memory.stop_inner = hand_q[list(hand_layout.INNER_INDICES)].copy()
-        if memory.request.lift:
+        if memory.request.lift or memory.request.wrt.kind == REORIENT:
             squeeze = np.minimum(memory.stop_inner + self._config.squeeze_rad, hand_layout.INNER_MAX)
             memory.hand_cmd = np.concatenate([[cmd[0]], squeeze])
             self._enter(memory, "squeeze", t)
@@ -351,6 +357,9 @@ class WrtExecutor(LeafSystem):
 
     def _phase_squeeze(self, memory, t, arm_q, hand_q, tactile):
         if t - memory.phase_t0 < self._config.squeeze_time_s:
+            return
+        if memory.request.wrt.kind == REORIENT and not memory.request.lift:
+            self._begin_turn(memory, t, arm_q)
             return
         X_WH = self._kin.hand_pose(arm_q)
         X_lift = X_WH.copy()
@@ -365,6 +374,59 @@ class WrtExecutor(LeafSystem):
         memory.path_t = time_path(q_path, X_path, self._config.lift_speed_m_s, self._config.rotation_speed_rad_s,
                                   self._kin.v_max)
         self._enter(memory, "lift", t)
+
+    # ------------------------------------------------------------------------------------- re-orientation
+    def _begin_turn(self, memory, t, arm_q):
+        """Raise the grasped object a little, turn it by the WRT's angle about the vertical through the hand
+        (re-orientation WRTs grasp from above over the centre of mass), and set it down again."""
+        X_WH = self._kin.hand_pose(arm_q)
+        angle = memory.request.wrt.reorientation_angle
+        up = X_WH.copy()
+        up[2, 3] += REORIENT_RAISE_M
+        steps = max(2, int(np.ceil(abs(angle) / 0.1)))
+        turned = [poses.transform(poses.rotation_z(angle * k / steps), np.zeros(3)) for k in range(1, steps + 1)]
+        pivot = up[:3, 3]
+        waypoints = [up]
+        for R in turned:
+            X = up.copy()
+            X[:3, :3] = R[:3, :3] @ up[:3, :3]
+            X[:3, 3] = pivot
+            waypoints.append(X)
+        down = waypoints[-1].copy()
+        down[2, 3] -= REORIENT_RAISE_M
+        waypoints.append(down)
+        try:
+            q_path = self._kin.plan(np.stack(waypoints), arm_q)
+        except Unreachable as error:
+            self._finish(memory, t, "done", message=f"cannot turn the object: {error}")
+            return
+        memory.path_q, memory.path_t = self._timed(q_path, transit=False)
+        self._enter(memory, "turn", t)
+
+    def _phase_turn(self, memory, t, arm_q, hand_q, tactile):
+        elapsed = t - memory.phase_t0
+        memory.arm_cmd = interpolate_path(memory.path_t, memory.path_q, elapsed)
+        if elapsed > memory.path_t[-1] + self._config.settle_time_s:
+            memory.hand_cmd = np.array([memory.hand_cmd[0], 0.0, 0.0, 0.0])   # let go
+            self._enter(memory, "release", t)
+
+    def _phase_release(self, memory, t, arm_q, hand_q, tactile):
+        if t - memory.phase_t0 < REORIENT_RELEASE_S:
+            return
+        away = self._kin.hand_pose(arm_q)
+        away[2, 3] += REORIENT_WITHDRAW_M
+        try:
+            q_path = self._kin.plan(away[None], arm_q)
+        except Unreachable:
+            q_path = np.stack([arm_q, arm_q])
+        memory.path_q, memory.path_t = self._timed(q_path, transit=False)
+        self._enter(memory, "withdraw", t)
+
+    def _phase_withdraw(self, memory, t, arm_q, hand_q, tactile):
+        elapsed = t - memory.phase_t0
+        memory.arm_cmd = interpolate_path(memory.path_t, memory.path_q, elapsed)
+        if elapsed > memory.path_t[-1]:
+            self._finish(memory, t, "done")
 
     def _phase_lift(self, memory, t, arm_q, hand_q, tactile):
         elapsed = t - memory.phase_t0
