@@ -70,7 +70,9 @@ def make_procedure(policy: str, spec, target_success: float, depth: int = 2, est
     if policy == "rrg-goal":
         return RrgGoal(goal, region, delta=delta)
     if policy in ("rrg-info", "rrg-info-entropy"):
-        wrts = object_wrts(spec, object_geometry(spec))
+        # Re-orientation WRTs are for a goal WRT the arm cannot reach; the search does not model the turn
+        # (only its contacts), so they are left out of its action set here.
+        wrts = [w for w in object_wrts(spec, object_geometry(spec)) if w.kind != "reorient"]
         sigma = np.sqrt(prior.variance())
         search = prepare_search(wrts, estimator.observation_model.sdf, prior.grid, sigma, region,
                                 leaf="entropy" if policy == "rrg-info-entropy" else "risk")
