@@ -28,7 +28,8 @@ def _executor(name_or_path):
     if name_or_path not in _EXECUTORS:
         spec = load_object(name_or_path)
         grid = signed_distance_grid(object_geometry(spec), spacing=SDF_SPACING_M)
-        _EXECUTORS[name_or_path] = GeometricExecutor(grid, start_hand_pose(scenario_from_dict({})))
+        _EXECUTORS[name_or_path] = GeometricExecutor(grid, start_hand_pose(scenario_from_dict({})),
+                                                     step=0.005, spacing=0.005)
     return _EXECUTORS[name_or_path]
 
 
