@@ -103,6 +103,9 @@ def main(argv: list[str] | None = None) -> int:
     except (ConfigError, ObjectSpecError, UnknownObjectError, BrokenMeshError, FileNotFoundError) as error:
         print(f"wrt-drake {args.command}: error: {error}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # e.g. piped into `head`: stop quietly
+        sys.stderr.close()
+        return 0
     parser.error(f"unknown command {args.command}")
     return 2
 
