@@ -76,18 +76,20 @@ def test_info_wrts_find_the_object_when_it_is_off(name):
     """Noise-free execution against the geometry: every info WRT makes a contact at the nominal pose and with
     the object 3 cm off in x or y (the sweeps find it), and the first contact is made on the final approach,
     not during the transit."""
-    executor = _executor(name)
     for wrt in _info(name):
-        last_segment_start = wrt.X_OH[-2][:3, 3]
-        for offset in OFFSETS:
-            observation = executor.execute(wrt, np.eye(4), offset)
-            assert observation.any_contact, f"{wrt.name} at {offset}: no contact"
-            arm = observation.aspect(ARM_ASPECT)
-            if arm.stopped_by_contact:
-                stop = arm.X_WH_final[:3, 3]
-                end = wrt.X_OH[-1][:3, 3]
-                along = (stop - last_segment_start) @ (end - last_segment_start)
-                assert along >= -1e-6, f"{wrt.name} at {offset}: first contact before the final approach"
+        _assert_finds_the_object(_executor(name), wrt, OFFSETS)
+
+
+def _assert_finds_the_object(executor, wrt, offsets):
+    last_segment_start = wrt.X_OH[-2][:3, 3]
+    end = wrt.X_OH[-1][:3, 3]
+    for offset in offsets:
+        observation = executor.execute(wrt, np.eye(4), offset)
+        assert observation.any_contact, f"{wrt.name} at {offset}: no contact"
+        arm = observation.aspect(ARM_ASPECT)
+        if arm.stopped_by_contact:
+            along = (arm.X_WH_final[:3, 3] - last_segment_start) @ (end - last_segment_start)
+            assert along >= -1e-6, f"{wrt.name} at {offset}: first contact before the final approach"
 
 
 def test_default_set_of_a_user_mesh_object_makes_contacts():
@@ -97,11 +99,19 @@ def test_default_set_of_a_user_mesh_object_makes_contacts():
     wrts = wrt_set(spec, object_geometry(spec))
     info = [w for w in wrts if w.kind == INFO]
     assert wrts[0].kind == GOAL and len(info) >= 2
-    executor = _executor(path)
     for wrt in info:
         assert _palm_heights_ok(wrt)
-        for offset in OFFSETS[:3]:
-            assert executor.execute(wrt, np.eye(4), offset).any_contact, (wrt.name, offset)
+        _assert_finds_the_object(_executor(path), wrt, OFFSETS)
+
+
+@pytest.mark.parametrize("name", ["power_drill", "cooler"])
+def test_default_sets_of_tall_objects_do_not_touch_them_in_transit(name):
+    """The generated set (as for an object without a WRT file) turns the hand high above tall objects."""
+    from wrt_drake.task.wrt_library import default_info_wrts
+
+    spec = load_object(name)
+    for wrt in default_info_wrts(spec, object_geometry(spec)):
+        _assert_finds_the_object(_executor(name), wrt, OFFSETS[:1])
 
 
 @pytest.mark.parametrize("text, key", [

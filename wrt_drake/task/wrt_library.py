@@ -250,7 +250,10 @@ def default_info_wrts(spec: ObjectSpec, geometry, minimum: int = 2) -> list[Worl
       approach ``-n``, the fingers spread horizontally along the face (``y_H`` horizontal, ``x_H = -z_O``).
       It informs the displacement along ``n``; the fingers closing round the object afterwards add the
       perpendicular direction and, on flat faces, the orientation.
-    * Side faces are used robot side first (-x, then +-y, then +x: the WAM's base is toward -x).
+    * Side faces are used robot side first (-x, then +-y, then +x: the WAM's base is toward -x). The hand
+      turns at ``max(0.40, top + 0.30)`` m; a +x (far-side) touch first rises straight up 0.3 m behind the
+      object's -x side, so the turning hand is never carried over the object (the open fingers reach
+      ~0.16 m from the palm axis and would strike a tall object's top).
     * If fewer than ``minimum`` faces are left, the touched faces nearest the robot are added as well, and a
       top-down touch (palm down onto the top face's centre, fingers along ``y_O``) completes the set: it
       stops on the top and then closes the fingers on the sides.
@@ -274,9 +277,16 @@ def default_info_wrts(spec: ObjectSpec, geometry, minimum: int = 2) -> list[Worl
         p[axis] = hi[axis] if n[axis] > 0 else lo[axis]
         return p
 
+    # Turn the hand well above the object's top; a far-side (+x) face is reached by first rising straight up
+    # over the robot's side of the object (the common start pose is ~0.3 m toward -x), so the transit does
+    # not carry the turning hand over the object.
+    high_z = max(DEFAULT_HIGH_Z_M, hi[2] + 0.30)
+
     def side(label, n):
         finger_axis = np.array([-n[1], n[0], 0.0])
-        return touch_wrt(f"side_touch_{label}", face_point(n), -n, finger_axis,
+        via = [[lo[0] - 0.30, centre[1], high_z]] if n[0] > 0.5 else []
+        return touch_wrt(f"side_touch_{label}", face_point(n), -n, finger_axis, high_z=high_z, via_O=via,
+                         description=
                          f"palm-first touch of the {label.replace('_', ' ')} face at mid height "
                          f"(z = {z_mid:.3f} m), sweeping toward the object; informs the displacement along "
                          f"{label.split('_')[1]}, and the fingers closing round it the rest")
