@@ -209,7 +209,8 @@ class WrtExecutor(LeafSystem):
         memory.finger_contacts, memory.finger_q = ((), (), ()), ((), (), ())
         if np.max(np.abs(np.asarray(arm_q) - self._kin.q_start)) > 0.02:
             self._enter(memory, "retreat", t)
-            memory.path_q, memory.path_t = self._timed(self._retreat_path(memory, np.asarray(arm_q)), transit=True)
+            memory.path_q, memory.path_t = self._timed(self._retreat_path(memory, np.asarray(arm_q)),
+                                                   self._config.transit_speed_m_s)
             memory.hand_cmd = np.array([memory.hand_cmd[0], 0.0, 0.0, 0.0])
         else:
             self._begin_preshape(memory, t)
@@ -223,9 +224,10 @@ class WrtExecutor(LeafSystem):
         except Unreachable:
             return np.stack([arm_q, self._kin.q_start])
 
-    def _timed(self, q_path: np.ndarray, transit: bool) -> tuple[np.ndarray, np.ndarray]:
+    def _timed(self, q_path: np.ndarray, speed: float) -> tuple[np.ndarray, np.ndarray]:
+        """The path with the times to reach each sample at Cartesian ``speed`` (and the rotation and joint
+        speed limits)."""
         X_path = np.stack([self._kin.hand_pose(q) for q in q_path])
-        speed = self._config.transit_speed_m_s if transit else self._config.approach_speed_m_s
         times = time_path(q_path, X_path, speed, self._config.rotation_speed_rad_s, self._kin.v_max)
         return q_path, times
 
@@ -369,10 +371,7 @@ class WrtExecutor(LeafSystem):
         except Unreachable as error:
             self._finish(memory, t, "done", message=f"cannot lift: {error}")
             return
-        X_path = np.stack([self._kin.hand_pose(q) for q in q_path])
-        memory.path_q = q_path
-        memory.path_t = time_path(q_path, X_path, self._config.lift_speed_m_s, self._config.rotation_speed_rad_s,
-                                  self._kin.v_max)
+        memory.path_q, memory.path_t = self._timed(q_path, self._config.lift_speed_m_s)
         self._enter(memory, "lift", t)
 
     # ------------------------------------------------------------------------------------- re-orientation
@@ -400,7 +399,7 @@ class WrtExecutor(LeafSystem):
         except Unreachable as error:
             self._finish(memory, t, "done", message=f"cannot turn the object: {error}")
             return
-        memory.path_q, memory.path_t = self._timed(q_path, transit=False)
+        memory.path_q, memory.path_t = self._timed(q_path, self._config.approach_speed_m_s)
         self._enter(memory, "turn", t)
 
     def _phase_turn(self, memory, t, arm_q, hand_q, tactile):
@@ -419,7 +418,7 @@ class WrtExecutor(LeafSystem):
             q_path = self._kin.plan(away[None], arm_q)
         except Unreachable:
             q_path = np.stack([arm_q, arm_q])
-        memory.path_q, memory.path_t = self._timed(q_path, transit=False)
+        memory.path_q, memory.path_t = self._timed(q_path, self._config.approach_speed_m_s)
         self._enter(memory, "withdraw", t)
 
     def _phase_withdraw(self, memory, t, arm_q, hand_q, tactile):

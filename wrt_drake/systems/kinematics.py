@@ -73,36 +73,28 @@ class ArmKinematics:
         return bool(np.all(q >= self.q_lower - tolerance) and np.all(q <= self.q_upper + tolerance))
 
     def plan(self, X_WH_waypoints: np.ndarray, q_from: np.ndarray, max_joint_jump: float = 0.35,
-             names: list[str] | None = None, cartesian_transit: bool = False) -> np.ndarray:
+             names: list[str] | None = None) -> np.ndarray:
         """Dense joint path from ``q_from`` through the hand waypoints.
 
         The waypoint-to-waypoint segments are straight Cartesian lines (the WRT's guarded approach must
         sweep exactly the space the estimator assumes). The transit from ``q_from`` to the first waypoint is
-        a straight line in joint space unless ``cartesian_transit``. Raises :class:`Unreachable` if a sample
-        has no IK solution within joint limits, or if consecutive samples jump by more than
-        ``max_joint_jump`` rad (an IK branch switch the real arm could not follow).
+        a straight line in joint space. Raises :class:`Unreachable` if a sample has no IK solution within
+        joint limits, or if consecutive samples jump by more than ``max_joint_jump`` rad (an IK branch switch
+        the real arm could not follow).
         """
         X_WH_waypoints = np.asarray(X_WH_waypoints)
         label = (lambda k: names[k]) if names else (lambda k: f"waypoint {k}")
         q_from = np.asarray(q_from, dtype=float)
-        if cartesian_transit:
-            waypoints = np.concatenate([self.hand_pose(q_from)[None], X_WH_waypoints])
-            first_index = 0
-            path = [q_from]
-        else:
-            q_first = self.solve_anywhere(X_WH_waypoints[0], q_from)
-            if q_first is None or not self.within_limits(q_first):
-                raise Unreachable(f"{label(0)} is out of reach: no joint solution for hand position "
-                                  f"{np.round(X_WH_waypoints[0][:3, 3], 3).tolist()} within the joint limits")
-            steps = max(1, int(np.ceil(np.max(np.abs(q_first - q_from)) / 0.05)))
-            path = [q_from + (q_first - q_from) * k / steps for k in range(steps + 1)]
-            waypoints = X_WH_waypoints
-            first_index = 1
-        if len(waypoints) > 1:
-            samples, towards = densify_cartesian(waypoints)
-            for X_WH, target in zip(samples[1:], towards[1:]):
+        q_first = self.solve_anywhere(X_WH_waypoints[0], q_from)
+        if q_first is None or not self.within_limits(q_first):
+            raise Unreachable(f"{label(0)} is out of reach: no joint solution for hand position "
+                              f"{np.round(X_WH_waypoints[0][:3, 3], 3).tolist()} within the joint limits")
+        steps = max(1, int(np.ceil(np.max(np.abs(q_first - q_from)) / 0.05)))
+        path = [q_from + (q_first - q_from) * k / steps for k in range(steps + 1)]
+        if len(X_WH_waypoints) > 1:
+            samples, towards = densify_cartesian(X_WH_waypoints)
+            for X_WH, k in zip(samples[1:], towards[1:]):
                 q = self.solve(X_WH, path[-1])
-                k = target - 1 + first_index
                 if q is None or not self.within_limits(q):
                     raise Unreachable(f"{label(k)} is out of reach: no joint solution for hand position "
                                       f"{np.round(X_WH[:3, 3], 3).tolist()} within the joint limits")
