@@ -84,8 +84,16 @@ def test_on_the_long_box_an_end_touch_is_chosen_when_only_x_is_unknown(box_searc
 
 
 def test_on_the_drill_at_high_uncertainty_rrg_info_gathers_information(drill_search):
+    """The goal WRT on the drill's near-cylindrical grip cannot resolve its orientation (the diagnostic
+    flags pure turns); at the high-uncertainty prior RRG-Info picks an information WRT instead."""
+    from wrt_drake.planning.diagnostic import diagnose
+
     spec, search = drill_search
-    procedure = RrgInfo(search, delta=0.1, depth=1)
-    belief = Belief.gaussian(GRID, (0.005, 0.005, SIGMA[2]))  # position known, orientation not
-    decision = procedure.decide(belief, actions_taken=0)
-    assert not decision.final and decision.wrt.kind in ("info", "reorient")
+    goal_only = diagnose([(search.actions[0].wrt.name, nominal_observations(
+        search.actions[0].wrt, signed_distance_grid(object_geometry(spec)), GRID.poses().reshape(-1, 3)))],
+        GRID, goal_region(spec))
+    assert not goal_only.holds
+    assert np.all(np.abs(goal_only.unresolved[:, :2]) < GRID.spacing[:2] / 2)     # pure turns
+    procedure = RrgInfo(search, delta=0.1, depth=2)
+    decision = procedure.decide(Belief.gaussian(GRID, SIGMA), actions_taken=0)
+    assert not decision.final and decision.wrt.kind == "info"
