@@ -7,13 +7,17 @@ wrts:
   - name: end_touch_minus_x
     kind: info
     description: >-
-      The -x end face (toward the robot): palm first along +x and 45 deg down onto its top edge; informs
-      the displacement along the long axis (x), which the goal grasp of the middle cannot see.
+      The -x end face (toward the robot): turn the hand high above, descend behind the end, then palm first
+      along +x at 55 mm (the palm clears the table) onto the face; informs the displacement along the long
+      axis (x), which the goal grasp of the middle cannot see. (A 45-degree touch onto the top edge, which
+      the WAM can reach, left the estimator an edge normal to fit and misled it; this one is for the
+      floating hand, the side touch below serves the WAM.)
     spread_deg: 0
     preshape_deg: 0
     waypoints:
-      - {xyz_m: [-0.2773, 0, 0.2073], rpy_deg: [180, 45, 180]}
-      - {xyz_m: [-0.1712, 0, 0.1012], rpy_deg: [180, 45, 180]}
+      - {xyz_m: [-0.33, 0, 0.355], rpy_deg: [0, 90, 0]}
+      - {xyz_m: [-0.33, 0, 0.055], rpy_deg: [0, 90, 0]}
+      - {xyz_m: [-0.21, 0, 0.055], rpy_deg: [0, 90, 0]}
   - name: end_touch_plus_x
     kind: info
     description: >-
