@@ -121,6 +121,23 @@ def _inside(values, ox, oy, oz, h, lo, hi, c, s, tx, ty, px, py, pz):
     return sample_distance(values, ox, oy, oz, h, qx, qy, pz)
 
 
+@nb.njit(cache=True, inline="always")
+def _record_tip(slot, d, px, py, pz, values, ox, oy, oz, h, c, s, tx, ty, tip_loc, tip_n, tip_count):
+    """Add a touching sample of fingertip ``slot`` (if the sensor is a fingertip) to offset d's sums of
+    locations and outward normals (normals rotated from O back to the instantiation frame)."""
+    if slot < 0:
+        return
+    dx, dy = px - tx, py - ty
+    _, gx, gy, gz = sample_distance_normal(values, ox, oy, oz, h, c * dx + s * dy, -s * dx + c * dy, pz)
+    tip_loc[d, slot, 0] += px
+    tip_loc[d, slot, 1] += py
+    tip_loc[d, slot, 2] += pz
+    tip_n[d, slot, 0] += c * gx - s * gy
+    tip_n[d, slot, 1] += s * gx + c * gy
+    tip_n[d, slot, 2] += gz
+    tip_count[d, slot] += 1
+
+
 @nb.njit(cache=True, parallel=True)
 def _nominal_kernel(offsets, path, arm_points, arm_labels, arm_groups, arm_centres, arm_radii, finger_points,
                     finger_labels, finger_count, finger_centres, finger_radius,
@@ -153,18 +170,8 @@ def _nominal_kernel(offsets, path, arm_points, arm_labels, arm_groups, arm_centr
                 if _inside(values, ox, oy, oz, h, lo, hi, c, s, tx, ty, px, py, pz) < 0.0:
                     touched += 1
                     bits |= 1 << arm_labels[m]
-                    slot = tip_slot[arm_labels[m]]
-                    if slot >= 0:
-                        dx, dy = px - tx, py - ty
-                        _, gx, gy, gz = sample_distance_normal(values, ox, oy, oz, h, c * dx + s * dy,
-                                                               -s * dx + c * dy, pz)
-                        tip_loc[d, slot, 0] += px
-                        tip_loc[d, slot, 1] += py
-                        tip_loc[d, slot, 2] += pz
-                        tip_n[d, slot, 0] += c * gx - s * gy
-                        tip_n[d, slot, 1] += s * gx + c * gy
-                        tip_n[d, slot, 2] += gz
-                        tip_count[d, slot] += 1
+                    _record_tip(tip_slot[arm_labels[m]], d, px, py, pz, values, ox, oy, oz, h, c, s, tx, ty,
+                                tip_loc, tip_n, tip_count)
             if touched > 0:
                 stop = k
                 break
@@ -186,20 +193,9 @@ def _nominal_kernel(offsets, path, arm_points, arm_labels, arm_groups, arm_centr
                     pz = X[2, 0] * p0 + X[2, 1] * p1 + X[2, 2] * p2 + X[2, 3]
                     if _inside(values, ox, oy, oz, h, lo, hi, c, s, tx, ty, px, py, pz) < 0.0:
                         touched += 1
-                        label = finger_labels[f, m]
-                        bits |= 1 << label
-                        slot = tip_slot[label]
-                        if slot >= 0:
-                            dx, dy = px - tx, py - ty
-                            _, gx, gy, gz = sample_distance_normal(values, ox, oy, oz, h, c * dx + s * dy,
-                                                                   -s * dx + c * dy, pz)
-                            tip_loc[d, slot, 0] += px
-                            tip_loc[d, slot, 1] += py
-                            tip_loc[d, slot, 2] += pz
-                            tip_n[d, slot, 0] += c * gx - s * gy
-                            tip_n[d, slot, 1] += s * gx + c * gy
-                            tip_n[d, slot, 2] += gz
-                            tip_count[d, slot] += 1
+                        bits |= 1 << finger_labels[f, m]
+                        _record_tip(tip_slot[finger_labels[f, m]], d, px, py, pz, values, ox, oy, oz, h, c, s,
+                                    tx, ty, tip_loc, tip_n, tip_count)
                 if touched > 0:
                     break
         mask[d] = bits

@@ -35,6 +35,19 @@ class Decision:
     reason: str
 
 
+def terminal_decision(goal: WorldRelativeTrajectory, region: GoalRegion, belief: Belief, actions_taken: int,
+                      delta: float, max_actions: int) -> tuple[Decision | None, float]:
+    """The final grasp if the risk is below ``delta`` or the action limit is reached, else None; and the risk."""
+    rho = risk(belief, region)
+    w_hat = belief.map_pose()
+    if rho < delta:
+        return Decision(goal, w_hat, final=True, risk=rho, reason=f"risk {rho:.3f} < {delta:.3f}"), rho
+    if actions_taken >= max_actions - 1:
+        return Decision(goal, w_hat, final=True, risk=rho,
+                        reason=f"action limit: goal grasp forced after {actions_taken} actions"), rho
+    return None, rho
+
+
 class OpenLoop:
     """Execute the goal WRT once at the MAP pose and lift."""
 
@@ -60,14 +73,11 @@ class RrgGoal:
         self.goal, self.region, self.delta, self.max_actions = goal, region, delta, max_actions
 
     def decide(self, belief: Belief, actions_taken: int) -> Decision:
-        rho = risk(belief, self.region)
-        w_hat = belief.map_pose()
-        if rho < self.delta:
-            return Decision(self.goal, w_hat, final=True, risk=rho, reason=f"risk {rho:.3f} < {self.delta:.3f}")
-        if actions_taken >= self.max_actions - 1:
-            return Decision(self.goal, w_hat, final=True, risk=rho,
-                            reason=f"action limit: goal grasp forced after {actions_taken} actions")
-        return Decision(self.goal, w_hat, final=False, risk=rho, reason=f"risk {rho:.3f} >= {self.delta:.3f}")
+        final, rho = terminal_decision(self.goal, self.region, belief, actions_taken, self.delta, self.max_actions)
+        if final is not None:
+            return final
+        return Decision(self.goal, belief.map_pose(), final=False, risk=rho,
+                        reason=f"risk {rho:.3f} >= {self.delta:.3f}")
 
 
 class RrgInfo:
@@ -88,13 +98,11 @@ class RrgInfo:
         self.goal = search.actions[0].wrt
 
     def decide(self, belief: Belief, actions_taken: int) -> Decision:
-        rho = risk(belief, self.search.region)
+        final, rho = terminal_decision(self.goal, self.search.region, belief, actions_taken, self.delta,
+                                       self.max_actions)
+        if final is not None:
+            return final
         w_hat = belief.map_pose()
-        if rho < self.delta:
-            return Decision(self.goal, w_hat, final=True, risk=rho, reason=f"risk {rho:.3f} < {self.delta:.3f}")
-        if actions_taken >= self.max_actions - 1:
-            return Decision(self.goal, w_hat, final=True, risk=rho,
-                            reason=f"action limit: goal grasp forced after {actions_taken} actions")
         result = self.search.search(belief.p, self.depth)
         wrt = self.search.actions[result.choice].wrt
         values = ", ".join(f"{a.wrt.name} {v:.3f}" for a, v in zip(self.search.actions, result.values))
