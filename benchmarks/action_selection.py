@@ -1,6 +1,7 @@
 """Action selection time: the power drill's first action at high uncertainty, depths 1, 2 and 3.
 
-The drill's goal and information WRTs (the paper's Fig. 3 set, as RRG-Info searches it), the paper's 31 x 31 x 25 grid at the
+The drill's five WRTs (the paper's Fig. 3 set: goal, two information WRTs with the funnel relation, a
+third information WRT and a re-orientation), the paper's 31 x 31 x 25 grid at the
 high-uncertainty prior (5 cm, 5 cm, 30 deg), observation reduction on. The nominal observations are
 computed once and cached on disk (their one-off cost is printed separately); the figure is the search.
 The paper reports 3 s at depth 1, ten times that at depth 2 and sixty times at depth 3 (unoptimised
@@ -38,7 +39,7 @@ def main():
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}")
     spec = load_object("power_drill")
     geometry = object_geometry(spec)
-    wrts = [w for w in wrt_set(spec, geometry) if w.kind != "reorient"]   # the set RRG-Info searches over
+    wrts = wrt_set(spec, geometry)   # the Fig. 3 set: goal, two funnel information WRTs, two more
     prior = initial_belief((0.0, 0.0, 0.0), HIGH_UNCERTAINTY)
     start = time.perf_counter()
     search = prepare_search(wrts, signed_distance_grid(geometry), prior.grid, np.array(HIGH_UNCERTAINTY),

@@ -105,7 +105,7 @@ class LookaheadSearch:
             q = p[p > 0]
             return float(-(q * np.log(q)).sum())
         goal = np.append(self._goal_offsets, False)[offsets]
-        return float(1.0 - p[goal].sum())
+        return max(0.0, float(1.0 - p[goal].sum()))
 
     def _merge_by_variance(self, support: np.ndarray, p: np.ndarray, obs: np.ndarray) -> np.ndarray:
         """Belief-dependent clustering (root only): observations whose resulting beliefs have similar
