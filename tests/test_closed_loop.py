@@ -1,7 +1,6 @@
 """The closed loop in Drake: station, executor, belief estimator and decision procedure in one diagram."""
 
 import numpy as np
-import pytest
 
 from wrt_drake.scenario import scenario_from_dict
 from wrt_drake.systems.closed_loop import run_episode

@@ -1,6 +1,5 @@
 """The observation model and SE(b, a, o) on synthetic observations (no physics simulation)."""
 
-import warnings
 
 import numpy as np
 import pytest

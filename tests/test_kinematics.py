@@ -5,7 +5,7 @@ import pytest
 
 from wrt_drake import poses
 from wrt_drake.scenario import scenario_from_dict
-from wrt_drake.systems.kinematics import GantryKinematics, Unreachable
+from wrt_drake.systems.kinematics import Unreachable
 from wrt_drake.task.paths import densify_cartesian
 from wrt_drake.systems.station import make_kinematics, start_hand_pose
 

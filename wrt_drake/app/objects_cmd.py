@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 
-import numpy as np
 
 from wrt_drake.objects.geometry import object_geometry
 from wrt_drake.objects.spec import list_objects, load_object

@@ -60,7 +60,6 @@ class OffsetIndex:
 
     def of(self, w_hat, support: np.ndarray | None = None) -> np.ndarray:
         """Flat offset index of each cell (or of the cells in ``support``), -1 outside the offset grid."""
-        g = self.grid
         xh, yh, th = w_hat
         c, s = np.cos(th), np.sin(th)
         cells = self.cells if support is None else self.cells[support]

@@ -7,7 +7,6 @@ templating. The output is deterministic, so tests can regenerate and compare byt
 
 from __future__ import annotations
 
-import math
 import sys
 from pathlib import Path
 

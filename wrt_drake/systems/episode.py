@@ -22,7 +22,7 @@ from wrt_drake.scenario import Scenario
 from wrt_drake.systems.executor import ActionRequest, ExecutionResult, RequestSource, WrtExecutor
 from wrt_drake.systems.station import Station, build_station
 from wrt_drake.task.goal import GraspError, grasp_error, in_goal_region
-from wrt_drake.task.library import goal_region, goal_wrt
+from wrt_drake.task.library import goal_region
 from wrt_drake.task.observation import Observation
 from wrt_drake.task.wrt import WorldRelativeTrajectory
 

@@ -28,7 +28,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue, List, Value
 from pydrake.geometry import (AddContactMaterial, Box, CollisionFilterDeclaration, GeometrySet, ProximityProperties,
                               SceneGraph)
-from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import (AddMultibodyPlant, CoulombFriction, MultibodyPlant,
                                      MultibodyPlantConfig)
