@@ -56,7 +56,7 @@ class OpenLoop:
     def __init__(self, goal: WorldRelativeTrajectory, region: GoalRegion):
         self.goal, self.region = goal, region
 
-    def decide(self, belief: Belief, actions_taken: int) -> Decision:
+    def decide(self, belief: Belief, actions_taken: int, exclude=frozenset()) -> Decision:
         return Decision(self.goal, belief.map_pose(), final=True, risk=risk(belief, self.region),
                         reason="open loop: one goal grasp")
 
@@ -72,7 +72,7 @@ class RrgGoal:
             raise ValueError(f"the risk threshold must be in (0, 1), got {delta}")
         self.goal, self.region, self.delta, self.max_actions = goal, region, delta, max_actions
 
-    def decide(self, belief: Belief, actions_taken: int) -> Decision:
+    def decide(self, belief: Belief, actions_taken: int, exclude=frozenset()) -> Decision:
         final, rho = terminal_decision(self.goal, self.region, belief, actions_taken, self.delta, self.max_actions)
         if final is not None:
             return final
@@ -97,22 +97,30 @@ class RrgInfo:
         self.name = "rrg-info-entropy" if search.leaf == "entropy" else "rrg-info"
         self.goal = search.actions[0].wrt
 
-    def decide(self, belief: Belief, actions_taken: int) -> Decision:
+    def decide(self, belief: Belief, actions_taken: int, exclude=frozenset()) -> Decision:
+        """``exclude``: names of WRTs the arm could not execute from this belief's MAP pose (skipped)."""
         final, rho = terminal_decision(self.goal, self.search.region, belief, actions_taken, self.delta,
                                        self.max_actions)
-        if final is not None:
-            return final
         w_hat = belief.map_pose()
+        feasible = self.search.feasible is None or self.search.feasible(w_hat)
+        if final is not None and (feasible or actions_taken >= self.max_actions - 1):
+            return final
+        if final is not None:  # confident, but the arm cannot execute the goal grasp here: re-orient first
+            rho = final.risk
         result = self.search.search(belief.p, self.depth)
-        wrt = self.search.actions[result.choice].wrt
+        allowed = [j for j, a in enumerate(self.search.actions) if a.wrt.name not in exclude]
+        if not allowed:
+            return Decision(self.goal, w_hat, final=True, risk=rho, reason="no executable WRT left: goal grasp")
+        wrt = self.search.actions[min(allowed, key=lambda j: result.values[j])].wrt
         values = ", ".join(f"{a.wrt.name} {v:.3f}" for a, v in zip(self.search.actions, result.values))
-        return Decision(wrt, w_hat, final=False, risk=rho,
-                        reason=f"risk {rho:.3f} >= {self.delta:.3f}; depth-{self.depth} values: {values}")
+        why = f"risk {rho:.3f} >= {self.delta:.3f}" if feasible else "the goal grasp is out of reach at the MAP pose"
+        return Decision(wrt, w_hat, final=False, risk=rho, reason=f"{why}; depth-{self.depth} values: {values}")
 
 
-def prepare_search(wrts, sdf, grid, sigma, region, leaf: str = "risk"):
+def prepare_search(wrts, sdf, grid, sigma, region, leaf: str = "risk", feasible=None, com_O=None):
     """Nominal observations (cached) and their reduction for every WRT, over the belief grid's offsets;
-    pruning uses the diffuse prior ``sigma``, ``sigma / 5`` and ``sigma / 25``."""
+    pruning uses the diffuse prior ``sigma``, ``sigma / 5`` and ``sigma / 25``. ``feasible`` and ``com_O``
+    let the search plan re-orientations (see :class:`~wrt_drake.planning.search.LookaheadSearch`)."""
     from wrt_drake.belief.grid import Belief as _Belief
     from wrt_drake.belief.grid import PoseGrid
     from wrt_drake.planning.nominal import nominal_observations
@@ -124,4 +132,4 @@ def prepare_search(wrts, sdf, grid, sigma, region, leaf: str = "risk"):
     sigma = np.asarray(sigma, dtype=float)
     references = [_Belief.gaussian(centred, sigma * f).p for f in (1.0, 0.2, 0.04)]
     actions = [SearchAction(w, reduce_observations(nominal_observations(w, sdf, offsets), references)) for w in wrts]
-    return LookaheadSearch(grid, actions, region, leaf=leaf)
+    return LookaheadSearch(grid, actions, region, leaf=leaf, feasible=feasible, com_O=com_O)

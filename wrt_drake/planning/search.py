@@ -87,11 +87,15 @@ class LookaheadSearch:
     """``rho_D`` over a set of WRTs for one object (see the module docstring)."""
 
     def __init__(self, grid: PoseGrid, actions: list[SearchAction], region: GoalRegion, coverage: float = 0.5,
-                 leaf: str = "risk", variance_tolerance: float = 0.2):
+                 leaf: str = "risk", variance_tolerance: float = 0.2, feasible=None, com_O=None):
         if leaf not in ("risk", "entropy"):
             raise ValueError(f"leaf must be 'risk' or 'entropy', got {leaf!r}")
         self.grid, self.actions, self.region, self.coverage, self.leaf = grid, actions, region, coverage, leaf
         self.variance_tolerance = variance_tolerance
+        #: ``feasible(w_hat) -> bool``: can the arm execute the goal WRT at ``w_hat``? None: always (the floating
+        #: hand). A leaf whose goal grasp is infeasible has risk 1, which is what makes re-orienting pay.
+        self.feasible = feasible
+        self.com_O = np.zeros(3) if com_O is None else np.asarray(com_O, dtype=float)
         self.index = OffsetIndex(grid)
         centre = np.zeros(3)
         self._goal_offsets = goal_set(grid, centre, region).ravel()  # W_G in offsets from w_hat
@@ -105,6 +109,29 @@ class LookaheadSearch:
             return float(-(q * np.log(q)).sum())
         goal = np.append(self._goal_offsets, False)[offsets]
         return max(0.0, float(1.0 - p[goal].sum()))
+
+    def goal_feasible_at(self, support: np.ndarray, p: np.ndarray) -> bool:
+        return self.feasible is None or bool(self.feasible(self.index.cells[support[int(np.argmax(p))]]))
+
+    def _turned(self, support: np.ndarray, p: np.ndarray, angle: float) -> tuple[np.ndarray, np.ndarray]:
+        """The belief after a successful re-orientation: every cell's pose turned by ``angle`` about the
+        object's centre of mass, rounded to the grid (the search's model of a re-orientation WRT)."""
+        cells = self.index.cells[support]
+        c, s = np.cos(cells[:, 2]), np.sin(cells[:, 2])
+        com_x = cells[:, 0] + c * self.com_O[0] - s * self.com_O[1]
+        com_y = cells[:, 1] + s * self.com_O[0] + c * self.com_O[1]
+        ca, sa = np.cos(angle), np.sin(angle)
+        x = com_x + ca * (cells[:, 0] - com_x) - sa * (cells[:, 1] - com_y)
+        y = com_y + sa * (cells[:, 0] - com_x) + ca * (cells[:, 1] - com_y)
+        theta = cells[:, 2] + angle
+        centre = np.asarray(self.grid.center)
+        flat = self.index.flat_index(x - centre[0], y - centre[1], (theta - centre[2] + np.pi) % (2 * np.pi) - np.pi)
+        keep = flat >= 0                      # turned off the grid: that mass is lost to the model
+        if not keep.any():
+            return support, p
+        cells_new, inverse = np.unique(flat[keep], return_inverse=True)
+        mass = np.bincount(inverse.ravel(), weights=p[keep])
+        return cells_new, mass / mass.sum()
 
     def _merge_by_variance(self, support: np.ndarray, p: np.ndarray, obs: np.ndarray) -> np.ndarray:
         """Belief-dependent clustering (root only): observations whose resulting beliefs have similar
@@ -143,9 +170,11 @@ class LookaheadSearch:
         self.nodes += 1
         offsets = self.index.of(self.index.cells[support[int(np.argmax(p))]], support)
         if depth == 0:
+            if self.leaf == "risk" and not self.goal_feasible_at(support, p):
+                return 1.0, -1, []
             return self.leaf_value(p, offsets), -1, []
         values = []
-        for labels in self._labels:
+        for action, labels in zip(self.actions, self._labels):
             obs = labels[offsets]
             if root and self.variance_tolerance > 0:
                 obs = self._merge_by_variance(support, p, obs)
@@ -166,8 +195,10 @@ class LookaheadSearch:
             expected = 0.0
             for c in chosen:
                 keep = obs == c
-                child = p[keep]
-                expected += probs[c] / total * self.value(support[keep], child / child.sum(), depth - 1)[0]
+                child_support, child = support[keep], p[keep] / p[keep].sum()
+                if action.wrt.kind == "reorient":
+                    child_support, child = self._turned(child_support, child, action.wrt.reorientation_angle)
+                expected += probs[c] / total * self.value(child_support, child, depth - 1)[0]
             values.append(expected)
         best = int(np.argmin(values))
         return values[best], best, values

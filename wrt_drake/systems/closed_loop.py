@@ -47,7 +47,8 @@ class EpisodeResult:
 
     @property
     def actions(self) -> int:
-        return len(self.steps)
+        """Actions executed (a WRT found unreachable, which moved nothing, does not count)."""
+        return sum(1 for step in self.steps if step.get("outcome") != "unreachable")
 
 
 def object_wrts(spec, geometry) -> list:
@@ -59,10 +60,35 @@ def object_wrts(spec, geometry) -> list:
     return wrt_set(spec, geometry)
 
 
-def make_procedure(policy: str, spec, target_success: float, depth: int = 2, estimator=None, prior=None):
+def goal_feasibility(scenario: Scenario, goal):
+    """``feasible(w_hat)``: whether the arm can execute the goal WRT instantiated at ``w_hat`` (Drake IK from
+    the start configuration; cached per millimetre and centiradian). None for the floating hand."""
+    if scenario.robot != "wam":
+        return None
+    from wrt_drake.systems.kinematics import Unreachable
+    from wrt_drake.systems.station import make_kinematics
+
+    kinematics = make_kinematics(scenario)
+    cache: dict = {}
+
+    def feasible(w_hat) -> bool:
+        key = tuple(np.round(np.asarray(w_hat, dtype=float) * [1000, 1000, 100]).astype(int))
+        if key not in cache:
+            try:
+                kinematics.plan(goal.instantiate(poses.planar_pose_matrix(*w_hat)), kinematics.q_start)
+                cache[key] = True
+            except Unreachable:
+                cache[key] = False
+        return cache[key]
+
+    return feasible
+
+
+def make_procedure(policy: str, spec, target_success: float, depth: int = 2, estimator=None, prior=None,
+                   scenario: Scenario | None = None):
     """The decision procedure called ``policy`` for the object ``spec``; the risk threshold is
     ``delta = 1 - target_success``. The RRG-Info procedures need the estimator (its geometry) and the prior
-    (its grid and spread) to prepare their search."""
+    (its grid and spread) to prepare their search, and the scenario (its robot) to judge reachability."""
     goal, region = goal_wrt(spec), goal_region(spec)
     delta = 1.0 - target_success
     if policy == "open-loop":
@@ -70,12 +96,14 @@ def make_procedure(policy: str, spec, target_success: float, depth: int = 2, est
     if policy == "rrg-goal":
         return RrgGoal(goal, region, delta=delta)
     if policy in ("rrg-info", "rrg-info-entropy"):
-        # Re-orientation WRTs are for a goal WRT the arm cannot reach; the search does not model the turn
-        # (only its contacts), so they are left out of its action set here.
-        wrts = [w for w in object_wrts(spec, object_geometry(spec)) if w.kind != "reorient"]
+        # Re-orientation WRTs make a goal WRT the arm cannot reach feasible: they are searched over only
+        # when reachability is modelled (the WAM); the floating hand reaches every goal grasp.
+        feasible = goal_feasibility(scenario, goal) if scenario is not None else None
+        wrts = [w for w in object_wrts(spec, object_geometry(spec)) if feasible is not None or w.kind != "reorient"]
         sigma = np.sqrt(prior.variance())
         search = prepare_search(wrts, estimator.observation_model.sdf, prior.grid, sigma, region,
-                                leaf="entropy" if policy == "rrg-info-entropy" else "risk")
+                                leaf="entropy" if policy == "rrg-info-entropy" else "risk", feasible=feasible,
+                                com_O=estimator.com_O)
         return RrgInfo(search, delta=delta, depth=depth)
     raise ValueError(f"unknown policy {policy!r}; choose from {', '.join(POLICIES)}")
 
@@ -98,7 +126,8 @@ def run_episode(scenario: Scenario, policy: str = "rrg-goal", target_success: fl
     prior = initial_belief(scenario.nominal_pose.as_vector(), scenario.belief.sigma(), scenario.belief.shape,
                            scenario.belief.num_sigma)
     scenario = sample_true_pose(scenario, prior)
-    procedure = make_procedure(policy, spec, target_success, depth=depth, estimator=estimator, prior=prior)
+    procedure = make_procedure(policy, spec, target_success, depth=depth, estimator=estimator, prior=prior,
+                               scenario=scenario)
     parts = {}
 
     def controller(builder, station, executor):
@@ -120,7 +149,7 @@ def run_episode(scenario: Scenario, policy: str = "rrg-goal", target_success: fl
     true_initial = poses.planar_pose_from_matrix(runner.X_WO())
     final_run, status, notes = None, "running", []
     deadline = scenario.execution.timeout_s * 12
-    for request_id in range(20):
+    for request_id in range(40):
         while True:  # wait for the decision procedure to issue this request (or to stop)
             log = decision.log(decision_context)
             if log.done or (log.request is not None and log.request.request_id == request_id):
@@ -133,6 +162,9 @@ def run_episode(scenario: Scenario, policy: str = "rrg-goal", target_success: fl
             status = log.status
             break
         run = runner.run_until_done(request_id, lift=log.request.lift)
+        if run.status == "unreachable" and not log.request.lift:
+            notes.append(f"step {request_id}: {run.message}; choosing again")
+            continue
         if run.status != "done":
             status = run.status
             notes.append(f"step {request_id}: {run.message}")

@@ -27,6 +27,7 @@ class EpisodeLog:
     request: ActionRequest | None = None
     done: bool = False
     status: str = "running"
+    excluded: frozenset = frozenset()   # WRTs found unreachable from the current belief (cleared after an action)
 
     def __deepcopy__(self, memo):
         clone = copy.copy(self)
@@ -52,7 +53,8 @@ class DecisionProcedureSystem(LeafSystem):
         return context.get_abstract_state(self._index).get_value()
 
     def _decide(self, log: EpisodeLog, belief, request_id: int):
-        decision = self._procedure.decide(belief, actions_taken=len(log.steps))
+        executed = sum(1 for step in log.steps if step.get("outcome") != "unreachable")
+        decision = self._procedure.decide(belief, actions_taken=executed, exclude=log.excluded)
         X_WO = poses.planar_pose_matrix(*decision.w_hat)
         log.request = ActionRequest(request_id=request_id, wrt=decision.wrt, X_WO=X_WO, lift=decision.final)
         log.steps.append({"step": request_id, "wrt": decision.wrt.name, "kind": decision.wrt.kind,
@@ -73,12 +75,18 @@ class DecisionProcedureSystem(LeafSystem):
         if result is None or result.request_id != current:
             return
         log = copy.deepcopy(log)
-        if result.status != "done":
+        if result.status == "unreachable" and not log.request.lift:
+            # Nothing moved: skip this WRT for the current belief and choose again.
+            log.steps[-1] = dict(log.steps[-1], outcome="unreachable", message=result.message)
+            log.excluded = log.excluded | {log.request.wrt.name}
+            self._decide(log, self._belief_port.Eval(context), current + 1)
+        elif result.status != "done":
             log.done, log.status = True, result.status
-            log.steps[-1]["outcome"] = result.message
+            log.steps[-1] = dict(log.steps[-1], outcome=result.message)
         elif log.request.lift:
             log.done, log.status = True, "grasped"
         elif int(self._updated_port.Eval(context)[0]) == current:
+            log.excluded = frozenset()
             self._decide(log, self._belief_port.Eval(context), current + 1)
         else:
             return  # the estimator has not folded this result in yet
