@@ -18,20 +18,21 @@ SIGMA = np.array(HIGH_UNCERTAINTY)
 GRID = PoseGrid.around((0.0, 0.0, 0.0), SIGMA, shape=(21, 21, 13))
 
 
-@pytest.fixture(scope="module")
-def box_search():
-    spec = load_object("box")
+def _search_for(name: str):
+    spec = load_object(name)
     geometry = object_geometry(spec)
     return spec, prepare_search(wrt_set(spec, geometry), signed_distance_grid(geometry), GRID, SIGMA,
                                 goal_region(spec))
+
+
+@pytest.fixture(scope="module")
+def box_search():
+    return _search_for("box")
 
 
 @pytest.fixture(scope="module")
 def drill_search():
-    spec = load_object("power_drill")
-    geometry = object_geometry(spec)
-    return spec, prepare_search(wrt_set(spec, geometry), signed_distance_grid(geometry), GRID, SIGMA,
-                                goal_region(spec))
+    return _search_for("power_drill")
 
 
 def test_nominal_observations_feel_the_object_where_it_is_and_nothing_where_it_is_not():
