@@ -11,7 +11,9 @@ from scipy.spatial import cKDTree
 
 from wrt_drake.geometry import hand_points as hp
 from wrt_drake.geometry import sdf as sdf_mod
-from wrt_drake.geometry.penetration import max_penetration, max_penetration_reference, nearest_face
+from wrt_drake.geometry import penetration as pen
+from wrt_drake.geometry.penetration import (max_penetration, max_penetration_centre_bound, max_penetration_reference,
+                                            nearest_face)
 from wrt_drake.geometry.sdf import exact_signed_distance, signed_distance_grid
 from wrt_drake.objects.geometry import object_geometry
 from wrt_drake.objects.spec import load_object
@@ -225,6 +227,93 @@ def test_culling_and_tree_never_change_the_result(cache):
     assert below.any() and not below.all()
     assert np.abs(capped[below] - ref[below]).max() < 1e-9
     assert np.all(capped[~below] >= cap) and np.all(capped[~below] <= ref[~below] + 1e-12)
+
+
+def hand_sweeps(geom):
+    """Realistic swept paths: the goal grasp's approach (0.2 m above the stand-off, down, then in) with the
+    hand open, and the fingers closing at the goal pose, sampled as the observation model does (4 mm)."""
+    goal = geom.spec.goal_grasp
+    X_stand = goal.X_OH_start()
+    X_above = X_stand.copy()
+    X_above[2, 3] += 0.2
+    approach = hp.swept_points(np.stack([X_above, X_stand, goal.X_OH()]), np.zeros((3, 8)), max_step=0.004)
+    closed = np.zeros(8)
+    closed[[2, 4, 6]] = 2.0
+    closed[[3, 5, 7]] = 2.0 / 3.0
+    closing = hp.swept_points(np.stack([goal.X_OH()] * 2), np.stack([np.zeros(8), closed]), max_step=0.004)
+    return {"approach": approach, "closing": closing}
+
+
+def episode_grids(rng):
+    """The paper's high-uncertainty pose grid (+-3 sigma, coarser) and a narrow one, each with an active mask
+    like the estimator's (a blob of cells about a random centre)."""
+    cases = []
+    for half, shape in (((0.15, 0.15, np.pi / 2), (21, 21, 13)), ((0.03, 0.03, np.radians(9.0)), (15, 15, 9))):
+        xs, ys, thetas = (np.linspace(-e, e, n) for e, n in zip(half, shape))
+        X, Y, T = np.meshgrid(xs, ys, thetas, indexing="ij")
+        c = rng.uniform(-0.5, 0.5, 3) * half
+        blob = ((X - c[0]) / half[0]) ** 2 + ((Y - c[1]) / half[1]) ** 2 + ((T - c[2]) / half[2]) ** 2 < 0.6
+        cases.append((xs, ys, thetas, blob))
+    return cases
+
+
+@pytest.mark.parametrize("name", ["box", "can", "giant_tea_cup", "power_drill"])
+def test_kernel_equals_the_previous_one_on_real_sweeps(name, cache):
+    """The nearest-node bound prunes more, never wrongly: every value equals the previous kernel's, bit for
+    bit without cap, and below cap with it (above it both are >= cap)."""
+    geom, g = grid(name, cache)
+    rng = np.random.default_rng(7)
+    cap = 0.02  # the observation model's d_max = 4 sigma_p
+    seen = np.zeros(3, dtype=int)  # free cells, exact depths below cap, capped cells
+    for kind, pts in hand_sweeps(geom).items():
+        for xs, ys, thetas, blob in episode_grids(rng):
+            for active in (None, blob):
+                old = max_penetration_centre_bound(pts, xs, ys, thetas, g, active=active)
+                seen += [np.sum(old == 0), np.sum((old > 0) & (old < cap)), np.sum(old >= cap)]
+                assert np.array_equal(max_penetration(pts, xs, ys, thetas, g, active=active), old)
+                new_capped = max_penetration(pts, xs, ys, thetas, g, active=active, cap=cap)
+                old_capped = max_penetration_centre_bound(pts, xs, ys, thetas, g, active=active, cap=cap)
+                assert np.array_equal(np.minimum(new_capped, cap), np.minimum(old, cap))
+                assert np.array_equal(np.minimum(old_capped, cap), np.minimum(old, cap))
+                assert np.all(new_capped[old >= cap] >= cap)
+    assert np.all(seen > 100), seen
+
+
+def test_kernel_equals_the_numpy_reference_on_a_real_sweep(cache):
+    geom, g = grid("power_drill", cache)
+    pts = hand_sweeps(geom)["closing"]
+    xs, ys, thetas = np.linspace(-0.03, 0.03, 5), np.linspace(-0.03, 0.03, 4), np.radians([-9.0, 0.0, 4.0])
+    ref = max_penetration_reference(pts, xs, ys, thetas, g)
+    assert 0.1 < np.mean(ref > 0)
+    for leaf in (0.003, pen.DEFAULT_LEAF_M, 0.03):
+        assert np.abs(max_penetration(pts, xs, ys, thetas, g, leaf=leaf) - ref).max() < 1e-12
+
+
+@pytest.mark.parametrize("name", ["box", "giant_tea_cup", "power_drill"])
+def test_node_bound_is_a_lower_bound(name, cache):
+    """_lattice_lower_bound(q, r) <= phi_O(p) for points p of the ball (q, r): near the surface, deep inside,
+    and beyond the lattice (q clamped into it as the kernel does); and the 1-Lipschitz node values it rests
+    on, over node pairs up to 37 lattice steps apart per axis."""
+    geom, g = grid(name, cache)
+    rng = np.random.default_rng(11)
+    o, h, v = g.origin, g.spacing, g.values.astype(np.float64)
+    lo, hi = o, g.upper
+    n = 20000
+    centres = np.vstack([near_surface_points(geom.mesh, n // 2, 0.01, seed=3),
+                         rng.uniform(lo - 0.02, hi + 0.02, (n // 2, 3))])
+    radius = rng.choice([0.0, 0.5 * h, h, 3 * h, 0.02, 0.06], n)
+    u = rng.normal(size=(n, 3))
+    u *= (radius * rng.uniform(0.0, 1.0, n) ** (1 / 3) / np.linalg.norm(u, axis=1))[:, None]
+    points = centres + u
+    q = np.clip(centres, lo, hi)
+    bound = np.array([pen._lattice_lower_bound(g.values, *o, h, 1.0 / h, *qi, ri) for qi, ri in zip(q, radius)])
+    assert np.all(bound <= g.distance(points))
+    large = radius >= 3 * h  # tighter there than the trilinear slope bound phi(q) - sqrt(3) r
+    assert np.all(bound[large] > (g.distance(q) - pen.LIPSCHITZ_3D * radius)[large])
+    a = np.column_stack([rng.integers(0, m, 200000) for m in v.shape])
+    b = np.clip(a + rng.integers(-37, 38, a.shape), 0, np.array(v.shape) - 1)
+    gap = np.abs(v[tuple(a.T)] - v[tuple(b.T)])
+    assert np.all(gap <= pen.NODE_SLACK * h * np.linalg.norm(a - b, axis=1) + 1e-12)
 
 
 def test_nearest_face(cache):

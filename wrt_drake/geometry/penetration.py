@@ -7,16 +7,26 @@ psi sampled by the points p (:func:`~wrt_drake.geometry.hand_points.swept_points
 
     d*(psi, w) = max_p max(0, -phi_O(R(-theta) (p - t))).
 
-:func:`max_penetration` evaluates it on the grid w_ijk = (xs[i], ys[j], thetas[k]) with a numba kernel
-(parallel over theta). Its culling never changes the result:
+:func:`max_penetration` evaluates it on the grid w_ijk = (xs[i], ys[j], thetas[k]) with a numba kernel:
+a branch and bound per cell over a bounding-sphere octree of the points
+(:mod:`~wrt_drake.geometry.point_tree`), started from the previous cell's deepest point. Its culling
+never changes the result (the maximum is exact):
 
-* only points within the bounds of the lattice nodes where phi_O < 0, padded by one lattice step h
-  (beyond which the trilinear phi_O is positive), can penetrate: for each point and theta, only the
-  (i, j) whose translation puts the point inside these bounds, rotated, and within their xy radius
-  about O's z axis are visited;
-* along each row i, phi_O is L-Lipschitz in y_j (L = sqrt 2 bounds the xy slope of the trilinear field
-  of an exact distance sampling), so after a value phi > 0 the next cells with
-  |y_j' - y_j| < phi / L cannot be inside and are skipped (sphere tracing along the row);
+* a node's sphere (c, r) is skipped if it misses the box of the lattice nodes where phi_O < 0, padded
+  by one lattice step h (beyond which the trilinear phi_O is positive);
+* otherwise, with c' the centre clamped into the lattice box and x_n the lattice node nearest c' (value
+  v_n), every point p of the sphere has
+
+      phi_O(p) >= v_n - sqrt((|c' - x_n| + r)^2 + 3 h^2 / 4),
+
+  so the node is skipped when that is >= -best. Proof: inside the lattice phi_O(p) = sum_i w_i v_i over
+  the corners x_i of p's cell (w_i >= 0, sum w_i = 1, sum w_i x_i = p); the nodes sample the exact signed
+  distance, which is 1-Lipschitz, so v_i >= v_n - |x_i - x_n|; by Jensen sum w_i |x_i - x_n| <=
+  sqrt(sum w_i |x_i - x_n|^2) = sqrt(|p - x_n|^2 + h^2 sum_a f_a (1 - f_a)) (f: p's fractions in its
+  cell) <= sqrt((|c' - x_n| + r)^2 + 3 h^2 / 4). Beyond the lattice phi_O(p) >= phi_O(clamp(p)), and
+  clamping is non-expansive. (A factor 1 + 1e-4 covers the float32 node values.) For a large node this
+  is about v_n - r, where the bound phi_O(c') - sqrt(3) r of the trilinear field's slope (used before,
+  kept in :func:`max_penetration_centre_bound`) is about v_n - 1.73 r; and it reads one node, not eight;
 * with ``cap``, a cell already deeper than ``cap`` is not evaluated further (its value is then only a
   lower bound >= cap; values below cap are exact).
 
@@ -37,14 +47,144 @@ from wrt_drake.geometry.sdf import SignedDistanceGrid, sample_distance, sample_d
 # |d phi / d x_a| <= 1 for the trilinear interpolant of 1-Lipschitz samples, so |grad phi| <= sqrt 3
 # (slack for float32 node values).
 LIPSCHITZ_3D = math.sqrt(3.0) * (1.0 + 1e-4)
-DEFAULT_LEAF_M = 0.006
+# |v_i - v_j| <= |x_i - x_j| for the float32 node values of an exact distance, up to this factor.
+NODE_SLACK = 1.0 + 1e-4
+DEFAULT_LEAF_M = 0.008  # fastest on recorded episodes (box, drill, tea cup); 6 mm for the previous bound
 
 
 _STACK = 512
 
 
 @nb.njit(cache=True, inline="always")
-def _node_bound(node, rcx, rcy, centre, radius, tx, ty, box, values, ox, oy, oz, h, gx1, gy1, gz1):
+def _lattice_lower_bound(values, ox, oy, oz, h, inv_h, qx, qy, qz, r):
+    """A lower bound of phi_O over the ball (q, r), q inside the lattice box (module docstring):
+    v_n - (1 + 1e-4) sqrt((|q - x_n| + r)^2 + 3 h^2 / 4), x_n the node nearest q."""
+    a = int((qx - ox) * inv_h + 0.5)
+    b = int((qy - oy) * inv_h + 0.5)
+    c = int((qz - oz) * inv_h + 0.5)
+    ex = qx - (ox + a * h)
+    ey = qy - (oy + b * h)
+    ez = qz - (oz + c * h)
+    reach = math.sqrt(ex * ex + ey * ey + ez * ez) + r
+    return values[a, b, c] - NODE_SLACK * math.sqrt(reach * reach + 0.75 * h * h)
+
+
+@nb.njit(cache=True, inline="always")
+def _node_bound(node, rcx, rcy, centre, radius, tx, ty, box, values, ox, oy, oz, h, inv_h, gx1, gy1, gz1):
+    """Lower bound of phi_O over the node's sphere at the pose (R(-theta) t = (tx, ty)); inf if the
+    sphere misses the padded negative region (phi_O >= 0 there)."""
+    qx = rcx[node] - tx
+    qy = rcy[node] - ty
+    qz = centre[node, 2]
+    r = radius[node]
+    dx = max(box[0] - qx, 0.0, qx - box[3])
+    dy = max(box[1] - qy, 0.0, qy - box[4])
+    dz = max(box[2] - qz, 0.0, qz - box[5])
+    if dx * dx + dy * dy + dz * dz > r * r:
+        return np.inf
+    return _lattice_lower_bound(values, ox, oy, oz, h, inv_h, min(max(qx, ox), gx1), min(max(qy, oy), gy1),
+                                min(max(qz, oz), gz1), r)
+
+
+@nb.njit(cache=True)
+def _any_active(active, k):
+    for i in range(active.shape[0]):
+        for j in range(active.shape[1]):
+            if active[i, j, k]:
+                return True
+    return False
+
+
+@nb.njit(cache=True)
+def _max_penetration_kernel(pts, start, end, cstart, cend, centre, radius, roots, xs, ys, thetas,
+                            values, ox, oy, oz, h, box, active, use_active, cap, out):
+    """One thread (episodes run in parallel as processes). Per theta with an active cell: node centres
+    and points rotated by R(-theta) once; per cell the branch and bound of the module docstring."""
+    nnodes = radius.shape[0]
+    npts = pts.shape[0]
+    inv_h = 1.0 / h
+    gx1 = ox + (values.shape[0] - 1) * h
+    gy1 = oy + (values.shape[1] - 1) * h
+    gz1 = oz + (values.shape[2] - 1) * h
+    rcx = np.empty(nnodes)
+    rcy = np.empty(nnodes)
+    rpx = np.empty(npts)
+    rpy = np.empty(npts)
+    stack = np.empty(_STACK, dtype=np.int64)
+    stack_lb = np.empty(_STACK)
+    kids = np.empty(8, dtype=np.int64)
+    kids_lb = np.empty(8)
+    for k in range(thetas.shape[0]):
+        if use_active and not _any_active(active, k):
+            continue
+        c = math.cos(thetas[k])
+        s = math.sin(thetas[k])
+        # p_O = R(-theta) p - R(-theta) t: the first term once per theta.
+        for m in range(nnodes):
+            rcx[m] = c * centre[m, 0] + s * centre[m, 1]
+            rcy[m] = -s * centre[m, 0] + c * centre[m, 1]
+        for p in range(npts):
+            rpx[p] = c * pts[p, 0] + s * pts[p, 1]
+            rpy[p] = -s * pts[p, 0] + c * pts[p, 1]
+        last = -1  # the deepest point of the previous cell: a warm start (a valid lower bound of best)
+        for i in range(xs.shape[0]):
+            for j in range(ys.shape[0]):
+                if use_active and not active[i, j, k]:
+                    continue
+                tx = c * xs[i] + s * ys[j]
+                ty = -s * xs[i] + c * ys[j]
+                best = 0.0
+                if last >= 0:
+                    d = sample_distance(values, ox, oy, oz, h, rpx[last] - tx, rpy[last] - ty, pts[last, 2])
+                    if -d > best:
+                        best = -d
+                sp = 0
+                for r in roots:
+                    lb = _node_bound(r, rcx, rcy, centre, radius, tx, ty, box, values, ox, oy, oz, h, inv_h,
+                                     gx1, gy1, gz1)
+                    if lb < 0.0:
+                        stack[sp] = r
+                        stack_lb[sp] = lb
+                        sp += 1
+                while sp > 0 and best < cap:
+                    sp -= 1
+                    node = stack[sp]
+                    if stack_lb[sp] >= -best:
+                        continue
+                    if cstart[node] < 0:  # leaf: its points
+                        for p in range(start[node], end[node]):
+                            d = sample_distance(values, ox, oy, oz, h, rpx[p] - tx, rpy[p] - ty, pts[p, 2])
+                            if -d > best:
+                                best = -d
+                                last = p
+                        continue
+                    nk = 0
+                    for child in range(cstart[node], cend[node]):
+                        lb = _node_bound(child, rcx, rcy, centre, radius, tx, ty, box, values,
+                                         ox, oy, oz, h, inv_h, gx1, gy1, gz1)
+                        if lb < -best:  # insertion, keeping kids_lb in decreasing order
+                            a = nk
+                            while a > 0 and kids_lb[a - 1] < lb:
+                                kids[a] = kids[a - 1]
+                                kids_lb[a] = kids_lb[a - 1]
+                                a -= 1
+                            kids[a] = child
+                            kids_lb[a] = lb
+                            nk += 1
+                    for a in range(nk):  # the lowest bound ends on top of the stack
+                        stack[sp] = kids[a]
+                        stack_lb[sp] = kids_lb[a]
+                        sp += 1
+                out[i, j, k] = best
+    return out
+
+
+# The previous kernel, kept as a second implementation for tests and benchmarks: the node bound
+# phi_O(c') - sqrt(3) r (the trilinear field's slope is at most sqrt 3), parallel over theta.
+
+
+@nb.njit(cache=True, inline="always")
+def _centre_node_bound(node, rcx, rcy, centre, radius, tx, ty, box, values, ox, oy, oz, h, gx1, gy1, gz1):
     """Lower bound of phi_O over the node's sphere at the pose (R(-theta) t = (tx, ty)); inf if the
     sphere misses the padded negative region (phi_O >= 0 there)."""
     qx = rcx[node] - tx
@@ -65,8 +205,8 @@ def _node_bound(node, rcx, rcy, centre, radius, tx, ty, box, values, ox, oy, oz,
 
 
 @nb.njit(cache=True, parallel=True)
-def _max_penetration_kernel(pts, start, end, cstart, cend, centre, radius, roots, xs, ys, thetas,
-                            values, ox, oy, oz, h, box, active, use_active, cap, out):
+def _centre_bound_kernel(pts, start, end, cstart, cend, centre, radius, roots, xs, ys, thetas,
+                         values, ox, oy, oz, h, box, active, use_active, cap, out):
     nt = thetas.shape[0]
     nnodes = radius.shape[0]
     npts = pts.shape[0]
@@ -105,8 +245,8 @@ def _max_penetration_kernel(pts, start, end, cstart, cend, centre, radius, roots
                         best = -d
                 sp = 0
                 for r in roots:
-                    lb = _node_bound(r, rcx, rcy, centre, radius, tx, ty, box, values, ox, oy, oz, h,
-                                     gx1, gy1, gz1)
+                    lb = _centre_node_bound(r, rcx, rcy, centre, radius, tx, ty, box, values, ox, oy, oz, h,
+                                            gx1, gy1, gz1)
                     if lb < 0.0:
                         stack[sp] = r
                         stack_lb[sp] = lb
@@ -125,8 +265,8 @@ def _max_penetration_kernel(pts, start, end, cstart, cend, centre, radius, roots
                         continue
                     nk = 0
                     for child in range(cstart[node], cend[node]):
-                        lb = _node_bound(child, rcx, rcy, centre, radius, tx, ty, box, values,
-                                         ox, oy, oz, h, gx1, gy1, gz1)
+                        lb = _centre_node_bound(child, rcx, rcy, centre, radius, tx, ty, box, values,
+                                                ox, oy, oz, h, gx1, gy1, gz1)
                         if lb < -best:  # insertion, keeping kids_lb in decreasing order
                             a = nk
                             while a > 0 and kids_lb[a - 1] < lb:
@@ -171,16 +311,8 @@ def candidate_points(points_W: np.ndarray, xs: np.ndarray, ys: np.ndarray, sdf: 
     return np.ascontiguousarray(pts[keep])
 
 
-def max_penetration(points_W: np.ndarray, xs: np.ndarray, ys: np.ndarray, thetas: np.ndarray,
-                    sdf: SignedDistanceGrid, active: np.ndarray | None = None,
-                    cap: float | None = None, leaf: float = DEFAULT_LEAF_M) -> np.ndarray:
-    """depth (nx, ny, nt): depth[i, j, k] = max(0, max_p -phi_O(R(-thetas[k]) (p - (xs[i], ys[j], 0)))).
-
-    points_W: (N, 3) swept-path samples in W (m). xs, ys: strictly increasing pose grid axes (m);
-    thetas: (nt,) rad. active: optional (nx, ny, nt) bool; False cells are skipped (depth 0).
-    cap: optional depth (m) beyond which a cell is not refined (its value is then some value >= cap).
-    leaf: side (m) of the leaf cells of the point octree (a tuning knob; the result does not depend on it).
-    """
+def _search(kernel, points_W, xs, ys, thetas, sdf, active, cap, leaf) -> np.ndarray:
+    """Checks, point culling and the octree, then ``kernel`` (see :func:`max_penetration`)."""
     xs, ys, thetas = _check_axes(xs, ys, thetas)
     shape = (len(xs), len(ys), len(thetas))
     if active is None:
@@ -197,9 +329,29 @@ def max_penetration(points_W: np.ndarray, xs: np.ndarray, ys: np.ndarray, thetas
     tree = build_point_tree(pts, leaf)
     box, _ = _culling_region(sdf)
     o = sdf.origin
-    return _max_penetration_kernel(*tree, xs, ys, thetas, sdf.values, float(o[0]), float(o[1]), float(o[2]),
-                                   float(sdf.spacing), box, mask, use_active,
-                                   np.inf if cap is None else float(cap), out)
+    return kernel(*tree, xs, ys, thetas, sdf.values, float(o[0]), float(o[1]), float(o[2]), float(sdf.spacing),
+                  box, mask, use_active, np.inf if cap is None else float(cap), out)
+
+
+def max_penetration(points_W: np.ndarray, xs: np.ndarray, ys: np.ndarray, thetas: np.ndarray,
+                    sdf: SignedDistanceGrid, active: np.ndarray | None = None,
+                    cap: float | None = None, leaf: float = DEFAULT_LEAF_M) -> np.ndarray:
+    """depth (nx, ny, nt): depth[i, j, k] = max(0, max_p -phi_O(R(-thetas[k]) (p - (xs[i], ys[j], 0)))).
+
+    points_W: (N, 3) swept-path samples in W (m). xs, ys: strictly increasing pose grid axes (m);
+    thetas: (nt,) rad. active: optional (nx, ny, nt) bool; False cells are skipped (depth 0).
+    cap: optional depth (m) beyond which a cell is not refined (its value is then some value >= cap).
+    leaf: side (m) of the leaf cells of the point octree (a tuning knob; the result does not depend on it).
+    """
+    return _search(_max_penetration_kernel, points_W, xs, ys, thetas, sdf, active, cap, leaf)
+
+
+def max_penetration_centre_bound(points_W: np.ndarray, xs: np.ndarray, ys: np.ndarray, thetas: np.ndarray,
+                                 sdf: SignedDistanceGrid, active: np.ndarray | None = None,
+                                 cap: float | None = None, leaf: float = 0.006) -> np.ndarray:
+    """:func:`max_penetration` with the previous kernel (node bound phi_O(c') - sqrt(3) r, parallel over
+    theta): the same values (below ``cap``); kept for tests and benchmarks."""
+    return _search(_centre_bound_kernel, points_W, xs, ys, thetas, sdf, active, cap, leaf)
 
 
 def max_penetration_reference(points_W: np.ndarray, xs: np.ndarray, ys: np.ndarray, thetas: np.ndarray,
