@@ -61,3 +61,34 @@ def test_half_width_offsets_succeed(robot, name):
                 for offset in _offsets(name, 0.5, with_theta=False, signs=HALF_WIDTH_SIGN[robot])
                 for run in [_run(robot, name, offset)] if not run.success]
     assert not failures, "offsets inside the region did not succeed:\n" + "\n".join(failures)
+
+
+@pytest.mark.parametrize("name", ["power_drill", "box"])
+def test_the_calibrated_goal_set_holds_at_its_check_points(name):
+    """``W_G`` (the YAML's ``offset_tolerance``: half-widths about a centre, and a shape) is what the risk
+    counts as success: on the floating hand the goal WRT succeeds with the grasp displaced to 0.9 of each of
+    its check points (vertices, edge and diagonal points), and fails well outside it (at 2.5 times its
+    x half-width), so the region is neither optimistic nor trivially small."""
+    import numpy as np
+
+    from wrt_drake.app.calibrate_cmd import grasp_oracle
+    from wrt_drake.task.goal_calibration import check_points
+
+    spec = load_object(name)
+    box = spec.goal_grasp.offset_tolerance
+    half = np.array([box.x_m, box.y_m, np.deg2rad(box.theta_deg)])
+    center = np.array([box.center.x_m, box.center.y_m, np.deg2rad(box.center.theta_deg)])
+    succeeds = grasp_oracle(scenario_from_dict({"robot": "floating", "object": name}))
+    failed = [e for e in check_points(center, 0.9 * half, box.shape, spec.rotational_symmetry) if not succeeds(e)]
+    assert not failed, f"check points of W_G that fail: {failed}"
+    assert not all(succeeds(center + s * np.array([2.5 * half[0], 0.0, 0.0])) for s in (-1.0, 1.0))
+
+
+@pytest.mark.parametrize("name, theta_deg", [("power_drill", 60.0), ("power_drill", -80.0), ("spray_bottle", 80.0)])
+def test_the_goal_grasp_holds_an_object_turned_far_from_the_start_when_its_pose_is_known(name, theta_deg):
+    """With the pose known, the goal grasp succeeds whichever way the object faces: the transit turns the
+    hand above the first waypoint (these turns once swept the open fingers into the object)."""
+    pose = {"x_m": 0.02, "y_m": -0.03, "theta_deg": theta_deg}
+    run = execute_wrt(scenario_from_dict({"robot": "floating", "object": name, "true_pose": pose,
+                                          "nominal_pose": pose}), lift=True)
+    assert run.success, _describe(run)

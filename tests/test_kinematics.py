@@ -43,6 +43,27 @@ def test_gantry_plan_follows_waypoints_in_order():
     assert np.allclose(approach[:, 1:], [0.0, 0.06], atol=1e-9)
 
 
+@pytest.mark.parametrize("first_z", [0.06, 0.55])
+def test_the_floating_hand_turns_at_a_clearance_height_not_beside_the_object(first_z):
+    """The transit rises to (or stays at) the higher of the start's and the first waypoint's heights, turns
+    there, and only then goes straight down to the first waypoint: below that height, the hand only moves
+    vertically above the first waypoint (or, going up, above the start)."""
+    kin = make_kinematics(scenario_from_dict({"robot": "floating"}))
+    X_start = kin.hand_pose(kin.q_start)
+    first = _side_grasp(-0.1, 0.15, first_z, yaw=1.2)
+    path = kin.plan(np.stack([first, _side_grasp(0.0, 0.15, first_z, yaw=1.2)]), kin.q_start)
+    z_clear = max(X_start[2, 3], first_z)
+    hands = [kin.hand_pose(q) for q in path]
+    reached = int(np.argmin([np.linalg.norm(X[:3, 3] - first[:3, 3]) for X in hands]))
+    for X, q in zip(hands[:reached + 1], path[:reached + 1]):
+        if X[2, 3] < z_clear - 1e-9:
+            above_first = np.allclose(X[:2, 3], first[:2, 3], atol=1e-9) and np.allclose(X[:3, :3], first[:3, :3])
+            above_start = np.allclose(q[[0, 1, 3, 4, 5]], kin.q_start[[0, 1, 3, 4, 5]])
+            assert above_first or above_start, f"off the vertical lines at height {X[2, 3]:.3f} m"
+    assert hands[reached] == pytest.approx(first, abs=1e-9)
+    assert max(X[2, 3] for X in hands[:reached + 1]) == pytest.approx(z_clear)
+
+
 def test_wam_ik_reaches_a_front_grasp_and_reports_an_unreachable_one():
     kin = make_kinematics(scenario_from_dict({"robot": "wam"}))
     assert kin.within_limits(kin.q_start)

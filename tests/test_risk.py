@@ -12,10 +12,20 @@ from wrt_drake.task.goal import grasp_error, in_goal_region
 from wrt_drake.task.library import goal_region, goal_wrt
 
 
+LOPSIDED = (-0.0061, 0.0032, 0.041)   # a goal set's centre off zero: (ex m, ey m, etheta rad)
+
+
+SHAPED = [((0.0, 0.0, 0.0), "box"), (LOPSIDED, "box"), (LOPSIDED, "diamond"), ((0.0, 0.0, 0.0), "ellipsoid")]
+
+
+@pytest.mark.parametrize("center, shape", SHAPED)
 @pytest.mark.parametrize("name", ["can", "power_drill", "box"])
-def test_the_goal_set_is_where_the_grasp_error_is_inside_the_goal_region(name):
-    """W_G from planar algebra equals the goal-region test applied to X_OH = X_WO(w)^-1 X_WO(w_hat) X_OH*."""
-    region = goal_region(load_object(name))
+def test_the_goal_set_is_where_the_grasp_error_is_inside_the_goal_region(name, center, shape):
+    """W_G from planar algebra equals the goal-region test applied to X_OH = X_WO(w)^-1 X_WO(w_hat) X_OH*,
+    also about a centre off zero and for the ellipsoid and diamond shapes."""
+    from dataclasses import replace
+
+    region = replace(goal_region(load_object(name)), center=center, shape=shape)
     grid = PoseGrid.around((0.0, 0.0, 0.0), (0.02, 0.02, 0.2), shape=(11, 11, 9))
     rng = np.random.default_rng(0)
     for w_hat in [(0.0, 0.0, 0.0)] + [tuple(rng.normal(0, [0.01, 0.01, 0.1])) for _ in range(3)]:
@@ -73,6 +83,7 @@ def test_a_cell_counts_only_with_the_part_of_it_inside_the_goal_set():
 
 
 def test_the_risk_counts_the_calibrated_goal_set_while_grasps_are_judged_by_the_tolerance():
+    from dataclasses import replace
     from pathlib import Path
 
     from wrt_drake.systems.closed_loop import make_procedure
@@ -83,22 +94,33 @@ def test_the_risk_counts_the_calibrated_goal_set_while_grasps_are_judged_by_the_
     offsets = drill.goal_grasp.offset_tolerance
     assert (counted.x, counted.y, counted.theta) == pytest.approx((offsets.x_m, offsets.y_m,
                                                                    np.deg2rad(offsets.theta_deg)))
-    assert counted.x < judged.x and counted.y < judged.y and counted.theta < judged.theta
+    c = offsets.center
+    assert counted.center == pytest.approx((c.x_m, c.y_m, np.deg2rad(c.theta_deg)))
+    assert counted.shape == offsets.shape and judged.shape == "box"
+    assert judged.center == (0.0, 0.0, 0.0) and (counted.x, counted.y) != (judged.x, judged.y)
+    with pytest.raises(ValueError, match="shape"):
+        replace(judged, shape="blob")
     used = make_procedure("rrg-goal", drill, 0.9).region
-    assert (used.x, used.y, used.theta) == (counted.x, counted.y, counted.theta)
+    assert (used.x, used.y, used.theta, used.center) == (counted.x, counted.y, counted.theta, counted.center)
     # An object without a calibrated goal set counts its tolerance box.
     own = load_object(Path(__file__).resolve().parents[1] / "models/objects/examples/l_block.yaml")
     assert own.goal_grasp.offset_tolerance is None
     assert (goal_set_region(own).x, goal_set_region(own).theta) == (goal_region(own).x, goal_region(own).theta)
 
 
+@pytest.mark.parametrize("center, shape", [(None, None), (LOPSIDED, "box"), (LOPSIDED, "diamond")])
 @pytest.mark.parametrize("name", ["power_drill", "cooler", "can"])
-def test_the_cell_fractions_skip_no_cell_that_brute_force_would_count(name):
-    """goal_fraction samples only cells near W_G's boundary; sampling every cell must give the same."""
+def test_the_cell_fractions_skip_no_cell_that_brute_force_would_count(name, center, shape):
+    """goal_fraction samples only cells near W_G's boundary; sampling every cell must give the same (also
+    for a lopsided box and a diamond)."""
+    from dataclasses import replace
+
     from wrt_drake.planning.risk import CELL_SAMPLES, goal_fraction, in_goal_set
     from wrt_drake.task.library import goal_set_region
 
     region = goal_set_region(load_object(name))
+    if center is not None:
+        region = replace(region, center=center, shape=shape)
     grid = initial_belief((0.0, 0.0, 0.0), HIGH_UNCERTAINTY).grid
     w_hat = (0.013, -0.007, 0.05)
     W = grid.poses()

@@ -74,12 +74,13 @@ def build_parser() -> argparse.ArgumentParser:
     calib = commands.add_parser(
         "calibrate-goal", help="find the goal set W_G: the displacements at which the goal grasp still succeeds",
         description="The risk counts as a success every displacement of the object (from the pose the goal WRT is "
-                    "instantiated at) inside the goal grasp's offset_tolerance box, so that box must really give "
-                    "a goal grasp, also where offsets combine. Starting from the goal tolerance, this runs the goal "
-                    "WRT with the object displaced to both ends of each axis, then to each corner of the box (x, y, "
-                    "theta; x, y only for a symmetric object), shrinking the half-widths that fail. Prints the "
-                    "offset_tolerance to put in the object's YAML goal_grasp. Exit status 0 when every corner of "
-                    "the result succeeds.",
+                    "instantiated at) inside the goal grasp's offset_tolerance region, so that region must really "
+                    "give a goal grasp, also where offsets combine. Starting from --grow times the goal tolerance, "
+                    "this runs the goal WRT with the object displaced to both ends of each axis (each end found on "
+                    "its own: the region may be lopsided), then picks the largest box, ellipsoid or diamond through "
+                    "those ends whose check points (vertices, edge and diagonal points; x, y only for a symmetric "
+                    "object) all succeed, else shrinks a diamond until they do. Prints the offset_tolerance to put "
+                    "in the object's YAML goal_grasp. Exit status 0 when every check point of the result succeeds.",
         epilog="example: wrt-drake calibrate-goal --object box --robot floating")
     which = calib.add_mutually_exclusive_group(required=True)
     which.add_argument("--object", metavar="NAME")
@@ -88,6 +89,9 @@ def build_parser() -> argparse.ArgumentParser:
     calib.add_argument("--robot", choices=("wam", "floating"))
     calib.add_argument("--shrink", type=float, default=0.8, help="factor per shrinking step (default 0.8)")
     calib.add_argument("--max-rounds", type=int, default=8, help="most shrinking steps (default 8)")
+    calib.add_argument("--grow", type=float, default=2.0,
+                       help="start each end at this multiple of the goal tolerance (default 2: a guarded approach "
+                            "forgives more than the tolerance along its direction)")
     calib.add_argument("--json", action="store_true")
 
     diag = commands.add_parser(

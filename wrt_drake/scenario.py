@@ -14,6 +14,7 @@ from typing import Optional
 
 import numpy as np
 
+from wrt_drake.belief.refinement import GridRefinement
 from wrt_drake.typed_yaml import load_dataclass, load_yaml_file, non_negative, positive
 
 ROBOTS = ("floating", "wam")
@@ -115,18 +116,37 @@ class BeliefConfig:
     """The estimator's pose grid and initial belief.
 
     ``uncertainty``: the paper's initial Gaussian, ``low`` (1 cm, 1 cm, 3 deg) or ``high`` (5 cm, 5 cm,
-    30 deg), centred on the nominal pose, or ``none`` (the pose is known: 1 mm, 1 mm, 0.1 deg); ``shape``: grid cells in x, y, theta; ``num_sigma``: the grid spans
-    this many standard deviations each way (theta capped at the full circle, where it wraps).
+    30 deg), centred on the nominal pose, or ``none`` (the pose is known: 1 mm, 1 mm, 0.1 deg); ``shape``:
+    grid cells in x, y, theta; ``num_sigma``: the grid spans this many standard deviations each way (theta
+    capped at the full circle, where it wraps).
+
+    ``refined_grid``: the adaptive grid (:mod:`wrt_drake.belief.refinement`). ``low`` (default): once 99 % of
+    the belief fits in the low level's grid about its MAP pose (+-3 cm, +-3 cm, +-9 deg; cells 2 mm, 2 mm,
+    0.72 deg), it moves there, and that window follows the MAP pose; ``off``: the belief stays on its
+    initial grid, as in the paper.
     """
 
     uncertainty: str = field(default="low", metadata={"choices": tuple(UNCERTAINTY_LEVELS)})
     shape: tuple[int, int, int] = (31, 31, 25)
     num_sigma: float = field(default=3.0, metadata={"check": positive})
+    refined_grid: str = field(default="low", metadata={"choices": ("low", "off")})
 
-    def sigma(self) -> tuple[float, float, float]:
-        """Standard deviations (m, m, rad)."""
-        sx, sy, st = UNCERTAINTY_LEVELS[self.uncertainty]
+    def sigma(self, level: str | None = None) -> tuple[float, float, float]:
+        """Standard deviations (m, m, rad) of ``level`` (default: this belief's uncertainty)."""
+        sx, sy, st = UNCERTAINTY_LEVELS[level or self.uncertainty]
         return sx, sy, float(np.deg2rad(st))
+
+    def refined_sigma(self) -> tuple[float, float, float] | None:
+        """The standard deviations whose grid is the refined one, or None without an adaptive grid."""
+        return None if self.refined_grid == "off" else self.sigma(self.refined_grid)
+
+    def refinement(self):
+        """The :class:`~wrt_drake.belief.refinement.GridRefinement` of ``refined_grid`` (None for ``off``):
+        the grid ``num_sigma`` standard deviations of that level each way, with this belief's ``shape``."""
+        sigma = self.refined_sigma()
+        if sigma is None:
+            return None
+        return GridRefinement(half_extent=tuple(float(self.num_sigma * v) for v in sigma), shape=tuple(self.shape))
 
 
 @dataclass

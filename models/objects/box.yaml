@@ -30,4 +30,4 @@ goal_grasp:
   # W_G: the grasp displacements (object off the pose the goal WRT is instantiated at) that still end
   # inside the tolerance and hold, every corner checked on the floating hand by
   # `wrt-drake calibrate-goal --object box`; the risk counts this box as success.
-  offset_tolerance: {x_m: 0.0082, y_m: 0.0082, theta_deg: 3.3}
+  offset_tolerance: {x_m: 0.0164, y_m: 0.0262, theta_deg: 8.2, center: {x_m: 0.0, y_m: -0.0058, theta_deg: 0.0}, shape: diamond}

@@ -47,4 +47,4 @@ goal_grasp:
   # W_G: the grasp displacements (object off the pose the goal WRT is instantiated at) that still end
   # inside the tolerance and hold, every corner checked on the floating hand by
   # `wrt-drake calibrate-goal --object brita_pitcher`; the risk counts this box as success.
-  offset_tolerance: {x_m: 0.0031, y_m: 0.0049, theta_deg: 4.1}
+  offset_tolerance: {x_m: 0.0091, y_m: 0.0101, theta_deg: 6.7, center: {x_m: 0.0029, y_m: -0.0028, theta_deg: -1.8}, shape: diamond}

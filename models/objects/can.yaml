@@ -30,4 +30,4 @@ goal_grasp:
   # W_G: the grasp displacements (object off the pose the goal WRT is instantiated at) that still end
   # inside the tolerance and hold, every corner checked on the floating hand by
   # `wrt-drake calibrate-goal --object can`; the risk counts this box as success.
-  offset_tolerance: {x_m: 0.006, y_m: 0.016, theta_deg: 180.0}
+  offset_tolerance: {x_m: 0.0098, y_m: 0.0184, theta_deg: 180.0, center: {x_m: 0.0022, y_m: 0.002, theta_deg: 0.0}, shape: ellipsoid}

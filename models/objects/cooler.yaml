@@ -35,4 +35,4 @@ goal_grasp:
   # W_G: the grasp displacements (object off the pose the goal WRT is instantiated at) that still end
   # inside the tolerance and hold, every corner checked on the floating hand by
   # `wrt-drake calibrate-goal --object cooler`; the risk counts this box as success.
-  offset_tolerance: {x_m: 0.028, y_m: 0.0061, theta_deg: 10.0}
+  offset_tolerance: {x_m: 0.0358, y_m: 0.0071, theta_deg: 12.8, center: {x_m: 0.0, y_m: -0.0008, theta_deg: 0.0}, shape: diamond}

@@ -25,4 +25,4 @@ goal_grasp:
   # W_G: the grasp displacements (object off the pose the goal WRT is instantiated at) that still end
   # inside the tolerance and hold, every corner checked on the floating hand by
   # `wrt-drake calibrate-goal --object cup`; the risk counts this box as success.
-  offset_tolerance: {x_m: 0.01, y_m: 0.012, theta_deg: 180.0}
+  offset_tolerance: {x_m: 0.018, y_m: 0.0138, theta_deg: 180.0, center: {x_m: 0.002, y_m: 0.0015, theta_deg: 0.0}, shape: ellipsoid}

@@ -36,4 +36,4 @@ goal_grasp:
   # W_G: the grasp displacements (object off the pose the goal WRT is instantiated at) that still end
   # inside the tolerance and hold, every corner checked on the floating hand by
   # `wrt-drake calibrate-goal --object power_drill`; the risk counts this box as success.
-  offset_tolerance: {x_m: 0.0031, y_m: 0.0025, theta_deg: 2.1}
+  offset_tolerance: {x_m: 0.0197, y_m: 0.0098, theta_deg: 7.4, center: {x_m: 0.0043, y_m: 0.0, theta_deg: 0.8}, shape: diamond}

@@ -36,4 +36,4 @@ goal_grasp:
   # W_G: the grasp displacements (object off the pose the goal WRT is instantiated at) that still end
   # inside the tolerance and hold, every corner checked on the floating hand by
   # `wrt-drake calibrate-goal --object spray_bottle`; the risk counts this box as success.
-  offset_tolerance: {x_m: 0.0077, y_m: 0.016, theta_deg: 6.1}
+  offset_tolerance: {x_m: 0.0169, y_m: 0.0131, theta_deg: 7.9, center: {x_m: 0.0071, y_m: 0.0, theta_deg: 0.0}, shape: diamond}

@@ -31,4 +31,4 @@ goal_grasp:
   # W_G: the grasp displacements (object off the pose the goal WRT is instantiated at) that still end
   # inside the tolerance and hold, every corner checked on the floating hand by
   # `wrt-drake calibrate-goal --object tea_box`; the risk counts this box as success.
-  offset_tolerance: {x_m: 0.0051, y_m: 0.0051, theta_deg: 6.4}
+  offset_tolerance: {x_m: 0.0115, y_m: 0.0059, theta_deg: 10.2, center: {x_m: 0.0016, y_m: 0.0008, theta_deg: 0.0}, shape: diamond}

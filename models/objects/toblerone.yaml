@@ -41,4 +41,4 @@ goal_grasp:
   # W_G: the grasp displacements (object off the pose the goal WRT is instantiated at) that still end
   # inside the tolerance and hold, every corner checked on the floating hand by
   # `wrt-drake calibrate-goal --object toblerone`; the risk counts this box as success.
-  offset_tolerance: {x_m: 0.0061, y_m: 0.0061, theta_deg: 5.1}
+  offset_tolerance: {x_m: 0.0098, y_m: 0.0123, theta_deg: 8.2, center: {x_m: 0.0, y_m: 0.0, theta_deg: 0.0}, shape: ellipsoid}

@@ -1,8 +1,10 @@
-"""``wrt-drake calibrate-goal``: the goal set ``W_G`` as a box of grasp displacements, checked at its corners.
+"""``wrt-drake calibrate-goal``: the goal set ``W_G`` as a region of grasp displacements, checked in physics.
 
-Starting from the goal region's tolerance box, the box is shrunk until the goal WRT, with the object displaced
-to any corner, still ends with a grasp inside the tolerance that holds when lifted; the result is the goal
-grasp's ``offset_tolerance`` (what the risk counts as success).
+Starting from ``--grow`` times the goal region's tolerance box, each end of each axis is found, then the
+largest of a box, an ellipsoid and a diamond through those ends whose check points all succeed (the goal
+WRT, with the object displaced there, ends with a grasp inside the tolerance that holds when lifted), or a
+shrunk diamond (:mod:`wrt_drake.task.goal_calibration`). The result is the goal grasp's ``offset_tolerance``
+(what the risk counts as success): half-widths about a centre, and a shape.
 
 The oracle runs the goal WRT in simulation, instantiated at the nominal pose ``w_hat`` while the object sits
 at ``w`` with ``X_WO(w) = X_WO(w_hat) X_err^-1``: the hand then meets the object displaced by exactly
@@ -46,24 +48,26 @@ def main(args) -> int:
         changes["object"] = None
     scenario = scenario.with_changes(**changes)
     spec = load_scenario_object(scenario)
-    tolerance = spec.goal_grasp.tolerance  # start from G: the displacements can hardly all succeed beyond it
+    tolerance = spec.goal_grasp.tolerance  # start from G grown: a guarded approach forgives more along it
     half_widths = (tolerance.x_m, tolerance.y_m, np.deg2rad(tolerance.theta_deg))
     say = None if args.json else (lambda message: print(f"  {spec.name}: {message}", file=sys.stderr, flush=True))
     result = calibrate_tolerance(half_widths, grasp_oracle(scenario), symmetric=spec.rotational_symmetry,
-                                 shrink=args.shrink, max_rounds=args.max_rounds, progress=say)
+                                 shrink=args.shrink, max_rounds=args.max_rounds, progress=say, grow=args.grow)
 
     def as_units(box):
         return {"x_m": round(float(box[0]), 4), "y_m": round(float(box[1]), 4),
                 "theta_deg": round(float(np.rad2deg(box[2])), 1)}
 
     report = {"object": spec.name, "robot": scenario.robot, "original": as_units(result.original),
-              "calibrated": as_units(result.calibrated), "all_corners_succeed": result.all_corners_succeed,
+              "calibrated": as_units(result.calibrated), "center": as_units(result.center), "shape": result.shape,
+              "lower": as_units(result.lower), "upper": as_units(result.upper), "holds": result.holds,
               "simulations": len(result.trials), "failed_displacements": [as_units(e) for e in result.failures]}
     if args.json:
         print(json.dumps(report, indent=2))
     else:
-        c = report["calibrated"]
-        verdict = "every corner succeeds" if result.all_corners_succeed else "SOME CORNERS STILL FAIL"
+        c, m = report["calibrated"], report["center"]
+        verdict = "every check point succeeds" if result.holds else "SOME CHECK POINTS STILL FAIL"
         print(f"{spec.name} ({scenario.robot}): offset_tolerance: {{x_m: {c['x_m']}, y_m: {c['y_m']}, "
-              f"theta_deg: {c['theta_deg']}}}  ({verdict}; {len(result.trials)} simulations)")
-    return 0 if result.all_corners_succeed else 1
+              f"theta_deg: {c['theta_deg']}, center: {{x_m: {m['x_m']}, y_m: {m['y_m']}, "
+              f"theta_deg: {m['theta_deg']}}}, shape: {result.shape}}}  ({verdict}; {len(result.trials)} simulations)")
+    return 0 if result.holds else 1

@@ -11,6 +11,10 @@ the belief onto an arbitrary "least bad" cell. Instead the likelihood is *temper
 ``mismatch_log_likelihood / max log-likelihood`` (< 1), so the best cell sits exactly at the threshold and
 the belief keeps its spread, and a :class:`ModelMismatchWarning` is issued. The result is always a valid,
 normalised belief: never NaN, never all zero.
+
+Adaptive grid. With a :class:`~wrt_drake.belief.refinement.GridRefinement`, the posterior moves onto the
+finer grid about its MAP pose once (nearly) all of it fits there, and the window follows the MAP pose
+(see :mod:`wrt_drake.belief.refinement`); ``UpdateInfo.refined`` says when.
 """
 
 from __future__ import annotations
@@ -22,6 +26,7 @@ import numpy as np
 
 from wrt_drake.belief.grid import Belief
 from wrt_drake.belief.observation_model import ObservationModel, ObservationModelConfig, validate
+from wrt_drake.belief.refinement import GridRefinement, Refined
 from wrt_drake.belief.transition import BumpModel, ReorientationModel, predict_contact, predict_reorientation
 from wrt_drake.task.observation import Observation
 
@@ -45,6 +50,7 @@ class UpdateInfo:
     temper_power: float = 1.0
     active_cells: int = 0
     warnings: list = field(default_factory=list)
+    refined: Refined | None = None
 
 
 @dataclass(frozen=True)
@@ -55,11 +61,13 @@ class StateEstimator:
     com_O: np.ndarray
     bump: BumpModel = BumpModel()
     mismatch_log_likelihood: float = -60.0
+    refinement: GridRefinement | None = None
 
     @staticmethod
     def for_object(geometry, config: ObservationModelConfig = ObservationModelConfig(),
-                   bump: BumpModel = BumpModel()) -> "StateEstimator":
-        """The estimator of an :class:`~wrt_drake.objects.geometry.ObjectGeometry` (its SDF grid is cached)."""
+                   bump: BumpModel = BumpModel(), refinement: GridRefinement | None = None) -> "StateEstimator":
+        """The estimator of an :class:`~wrt_drake.objects.geometry.ObjectGeometry` (its SDF grid is cached);
+        ``refinement``: the adaptive grid (None: the belief stays on its initial grid)."""
         from wrt_drake.geometry.sdf import signed_distance_grid
 
         vertices = np.asarray(geometry.mesh.vertices)
@@ -67,11 +75,13 @@ class StateEstimator:
         model = ObservationModel(signed_distance_grid(geometry), object_radius=radius,
                                  object_height=float(vertices[:, 2].max()), config=config)
         return StateEstimator(observation_model=model, com_O=np.asarray(geometry.center_of_mass, dtype=float),
-                              bump=bump)
+                              bump=bump, refinement=refinement)
 
     def predict(self, belief: Belief, observation: Observation, reorientation: ReorientationModel | None = None) -> Belief:
         """``sum_w Pr(w' | w, a) b(w)``, conditioned on the observed contacts."""
         if reorientation is not None:
+            if self.refinement is not None:  # the turn's outcomes do not fit in a refined window
+                belief = self.refinement.coarsen(belief)
             return predict_reorientation(belief, self.com_O, reorientation)
         contacts = observation.contacts
         if not contacts:
@@ -88,10 +98,10 @@ class StateEstimator:
         active = predicted.p > ACTIVE_FRACTION * predicted.p.max()
         with np.errstate(divide="ignore"):
             log_prior = np.log(predicted.p)
-        log_l = self.observation_model.log_likelihood(observation, belief.grid, active=active, log_prior=log_prior)
+        log_l = self.observation_model.log_likelihood(observation, predicted.grid, active=active, log_prior=log_prior)
         best = float(log_l.max())
         if best < self.mismatch_log_likelihood:  # tempering must see every cell: evaluate without pruning
-            log_l = self.observation_model.log_likelihood(observation, belief.grid, active=active)
+            log_l = self.observation_model.log_likelihood(observation, predicted.grid, active=active)
             best = float(log_l.max())
         info = UpdateInfo(log_evidence=0.0, max_log_likelihood=best, active_cells=int(np.isfinite(log_l).sum()))
         if not np.isfinite(best) or best < self.mismatch_log_likelihood:
@@ -113,4 +123,7 @@ class StateEstimator:
             warnings.warn(message, ModelMismatchWarning, stacklevel=2)
             info.warnings.append(message)
             return predicted, info
-        return Belief(belief.grid, weights), info
+        posterior = Belief(predicted.grid, weights)
+        if self.refinement is not None:
+            posterior, info.refined = self.refinement.apply(posterior)
+        return posterior, info

@@ -238,6 +238,25 @@ class Tolerance:
 
 
 @dataclass(frozen=True)
+class Displacement:
+    """A planar grasp displacement (x, y in the object frame; theta about its z axis)."""
+
+    x_m: FiniteFloat = 0.0
+    y_m: FiniteFloat = 0.0
+    theta_deg: FiniteFloat = 0.0
+
+
+@dataclass(frozen=True)
+class OffsetTolerance(Tolerance):
+    """``W_G``: half-widths about ``center`` (default zero), a displacement of the grasp, and a ``shape``:
+    ``box``, ``ellipsoid`` or ``diamond`` (the unit ball of the inf-, 2- or 1-norm of the offsets from the
+    centre divided by the half-widths; see :class:`wrt_drake.task.goal.GoalRegion`)."""
+
+    center: Displacement = Displacement()
+    shape: Text = field(default="box", metadata={"choices": ("box", "ellipsoid", "diamond")})
+
+
+@dataclass(frozen=True)
 class GoalGrasp:
     """The hand pose X_OH that holds the object once the fingers close, and how it is reached.
 
@@ -250,8 +269,9 @@ class GoalGrasp:
     #: ``W_G`` as a box: how far the object may sit from where the goal WRT is instantiated (the displacement
     #: of the grasp, in O) and still be grasped inside ``tolerance`` and held; what the risk counts as a
     #: success. ``tolerance`` judges the grasp that results. Calibrate it with ``wrt-drake calibrate-goal``;
-    #: absent, ``tolerance`` itself.
-    offset_tolerance: Tolerance | None = None
+    #: absent, ``tolerance`` itself. Its ``center`` lets the box be lopsided (a guarded approach forgives an
+    #: object further away more than one nearer).
+    offset_tolerance: OffsetTolerance | None = None
 
     def X_OH(self) -> np.ndarray:
         """The grasp pose as a 4x4 transform (hand frame H in object frame O)."""

@@ -86,16 +86,27 @@ class RrgInfo:
     ``leaf="entropy"`` is RRG-Info-Entropy (the belief's entropy at the leaves instead of the risk).
 
     ``search`` is a prepared search over the WRT set (see :func:`prepare_search`); index 0 is the goal WRT.
+    With an adaptive grid, ``refined_search`` is the same WRT set prepared for the refined lattice: each
+    decision searches with the one whose lattice the belief is on.
     """
 
-    def __init__(self, search, delta: float, depth: int = 2, max_actions: int = MAX_ACTIONS):
+    def __init__(self, search, delta: float, depth: int = 2, max_actions: int = MAX_ACTIONS, refined_search=None):
         if not 0.0 < delta < 1.0:
             raise ValueError(f"the risk threshold must be in (0, 1), got {delta}")
         if depth < 1:
             raise ValueError(f"the search depth must be at least 1, got {depth}")
         self.search, self.delta, self.depth, self.max_actions = search, delta, depth, max_actions
+        self.searches = [search] + ([refined_search] if refined_search is not None else [])
         self.name = "rrg-info-entropy" if search.leaf == "entropy" else "rrg-info"
         self.goal = search.actions[0].wrt
+
+    def search_for(self, grid):
+        """The prepared search whose lattice ``grid`` has (see :meth:`LookaheadSearch.on_lattice`)."""
+        for search in self.searches:
+            if search.on_lattice(grid):
+                return search
+        raise ValueError(f"no search was prepared for the belief's grid (cells {grid.spacing}, shape {grid.shape}); "
+                         f"prepared: {[tuple(s.grid.spacing) for s in self.searches]}")
 
     def decide(self, belief: Belief, actions_taken: int, exclude=frozenset()) -> Decision:
         """``exclude``: names of WRTs the arm could not execute from this belief's MAP pose (skipped)."""
@@ -107,12 +118,13 @@ class RrgInfo:
             return final
         if final is not None:  # confident, but the arm cannot execute the goal grasp here: re-orient first
             rho = final.risk
-        result = self.search.search(belief.p, self.depth)
-        allowed = [j for j, a in enumerate(self.search.actions) if a.wrt.name not in exclude]
+        search = self.search_for(belief.grid)
+        result = search.search(belief.p, self.depth, grid=belief.grid)
+        allowed = [j for j, a in enumerate(search.actions) if a.wrt.name not in exclude]
         if not allowed:
             return Decision(self.goal, w_hat, final=True, risk=rho, reason="no executable WRT left: goal grasp")
-        wrt = self.search.actions[min(allowed, key=lambda j: result.values[j])].wrt
-        values = ", ".join(f"{a.wrt.name} {v:.3f}" for a, v in zip(self.search.actions, result.values))
+        wrt = search.actions[min(allowed, key=lambda j: result.values[j])].wrt
+        values = ", ".join(f"{a.wrt.name} {v:.3f}" for a, v in zip(search.actions, result.values))
         why = f"risk {rho:.3f} >= {self.delta:.3f}" if feasible else "the goal grasp is out of reach at the MAP pose"
         return Decision(wrt, w_hat, final=False, risk=rho, reason=f"{why}; depth-{self.depth} values: {values}")
 

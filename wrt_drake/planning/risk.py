@@ -24,7 +24,7 @@ from dataclasses import replace
 import numpy as np
 
 from wrt_drake.belief.grid import Belief, PoseGrid
-from wrt_drake.task.goal import GoalRegion
+from wrt_drake.task.goal import GoalRegion, inside_shape
 
 
 #: Sub-samples per axis of a cell in :func:`goal_fraction`.
@@ -41,18 +41,21 @@ def goal_fraction(grid: PoseGrid, w_hat, region: GoalRegion, samples: int = CELL
     cell widths, ``u = 0..n-1`` on each axis, ``n = samples`` (``samples=1`` is :func:`goal_set`).
 
     Only cells that can reach into ``W_G`` are sampled: moving a pose by ``delta`` within its cell moves the
-    grasp error by at most ``|delta_xy| + (2 |p*| + 2 max(x, y) + 0.05 m) |delta_theta|`` (``p*`` the goal hand
-    position in O, ``x, y`` the region's half-widths), so a cell whose centre is outside the region grown by that much has none of its poses inside, and one
+    grasp error by at most ``|delta_xy| + (2 |p*| + 2 r + 0.05 m) |delta_theta|`` (``p*`` the goal hand
+    position in O, ``r`` the region's furthest reach ``max(|c_x| + x, |c_y| + y)`` along x or y), so a cell whose centre is outside the region grown by that much has none of its poses inside, and one
     whose centre is inside the region shrunk by that much has all of them inside.
     """
     W = grid.poses()
     half = 0.5 * grid.spacing
-    lever = 2.0 * float(np.hypot(*region.X_OH[:2, 3])) + 2.0 * max(region.x, region.y) + 0.05
+    reach = max(abs(region.center[0]) + region.x, abs(region.center[1]) + region.y)
+    lever = 2.0 * float(np.hypot(*region.X_OH[:2, 3])) + 2.0 * reach + 0.05
     grow = float(np.hypot(half[0], half[1])) + lever * half[2]
-    grown = replace(region, x=region.x + grow, y=region.y + grow, theta=region.theta + half[2])
+    # The grown region's bounding box contains every pose within reach of the region (for any shape).
+    grown = replace(region, x=region.x + grow, y=region.y + grow, theta=region.theta + half[2], shape="box")
     candidates = in_goal_set(W, w_hat, grown)
     fraction = np.zeros(W.shape[:-1])
-    if min(region.x, region.y) > grow and (region.symmetric or region.theta > half[2]):
+    box = region.shape == "box"      # the interior shortcut below is exact for a box only
+    if box and min(region.x, region.y) > grow and (region.symmetric or region.theta > half[2]):  # centre kept
         shrunk = replace(region, x=region.x - grow, y=region.y - grow, theta=max(region.theta - half[2], 0.0))
         interior = in_goal_set(W, w_hat, shrunk)
         fraction[interior] = 1.0
@@ -67,10 +70,13 @@ def goal_fraction(grid: PoseGrid, w_hat, region: GoalRegion, samples: int = CELL
 def in_goal_set(W: np.ndarray, w_hat, region: GoalRegion) -> np.ndarray:
     """Whether each pose ``w`` of ``W`` (..., 3) is in ``W_G(w_hat)``.
 
+    The grasp error ``e`` must lie in the region's shape about its centre ``c`` (see
+    :class:`~wrt_drake.task.goal.GoalRegion`; a box is ``|e - c| <= (x, y, theta)``).
     For planar poses the grasp error reduces to planar algebra: the hand's goal position ``p*`` (x, y of
     ``X_OH*``) and heading move with ``w_hat``, and are seen from ``w``.
     """
     xh, yh, th = (float(v) for v in w_hat)
+    cx, cy, ct = (float(v) for v in region.center)
     p_goal = region.X_OH[:2, 3]
     # The hand's goal position in world when instantiated at w_hat, then in the frame of each cell's pose.
     c, s = np.cos(th), np.sin(th)
@@ -83,12 +89,14 @@ def in_goal_set(W: np.ndarray, w_hat, region: GoalRegion) -> np.ndarray:
         # Remove the rotation about O's axis (every turn of the goal is a goal): compare radii and heights.
         cr, sr = np.cos(-dtheta), np.sin(-dtheta)
         ex, ey = cr * px - sr * py - p_goal[0], sr * px + cr * py - p_goal[1]
-        return (np.abs(ex) <= region.x) & (np.abs(ey) <= region.y)
+        return inside_shape(np.stack([np.abs(ex - cx) / region.x, np.abs(ey - cy) / region.y], -1),
+                            region.exponent)
     # Non-symmetric: the planar displacement X_err = X_OH X_OH*^-1, whose translation is p - R(dtheta) p*.
     cd, sd = np.cos(dtheta), np.sin(dtheta)
     ex = px - (cd * p_goal[0] - sd * p_goal[1])
     ey = py - (sd * p_goal[0] + cd * p_goal[1])
-    return (np.abs(ex) <= region.x) & (np.abs(ey) <= region.y) & (np.abs(dtheta) <= region.theta)
+    return inside_shape(np.stack([np.abs(ex - cx) / region.x, np.abs(ey - cy) / region.y,
+                                  np.abs(dtheta - ct) / region.theta], -1), region.exponent)
 
 
 def risk(belief: Belief, region: GoalRegion, w_hat=None) -> float:

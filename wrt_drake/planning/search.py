@@ -204,8 +204,26 @@ class LookaheadSearch:
         best = int(np.argmin(values))
         return values[best], best, values
 
-    def search(self, p: np.ndarray, depth: int) -> SearchResult:
-        """Choose among the WRTs by ``depth``-step lookahead from the belief ``p`` (grid-shaped or flat)."""
+    def on_lattice(self, grid: PoseGrid) -> bool:
+        """Whether ``grid`` has this search's lattice (shape and cell sizes; its centre may differ)."""
+        return tuple(grid.shape) == tuple(self.grid.shape) and bool(
+            np.allclose(grid.spacing, self.grid.spacing, rtol=1e-9, atol=0.0))
+
+    def use_grid(self, grid: PoseGrid) -> None:
+        """Index beliefs on ``grid``: the same lattice as the search's, centred elsewhere (an adaptive grid's
+        window). The offsets, labels and goal fractions depend on the lattice only, so they carry over."""
+        if grid == self.grid:
+            return
+        if not self.on_lattice(grid):
+            raise ValueError(f"the search was prepared for cells of {self.grid.spacing} (shape {self.grid.shape}); "
+                             f"the belief's grid has cells of {grid.spacing} (shape {grid.shape})")
+        self.grid, self.index = grid, OffsetIndex(grid)
+
+    def search(self, p: np.ndarray, depth: int, grid: PoseGrid | None = None) -> SearchResult:
+        """Choose among the WRTs by ``depth``-step lookahead from the belief ``p`` (grid-shaped or flat) on
+        ``grid`` (default: the grid the search was prepared on, or last used)."""
+        if grid is not None:
+            self.use_grid(grid)
         self.nodes = 0
         flat = np.asarray(p, dtype=float).ravel()
         support = np.nonzero(flat > 1e-12 * flat.max())[0]

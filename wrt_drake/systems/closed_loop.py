@@ -8,7 +8,7 @@ every step (the WRT chosen, the risk and MAP pose when it was chosen) and the ou
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -100,11 +100,19 @@ def make_procedure(policy: str, spec, target_success: float, depth: int = 2, est
         # when reachability is modelled (the WAM); the floating hand reaches every goal grasp.
         feasible = goal_feasibility(scenario, goal) if scenario is not None else None
         wrts = [w for w in object_wrts(spec, object_geometry(spec)) if feasible is not None or w.kind != "reorient"]
-        sigma = np.sqrt(prior.variance())
-        search = prepare_search(wrts, estimator.observation_model.sdf, prior.grid, sigma, region,
-                                leaf="entropy" if policy == "rrg-info-entropy" else "risk", feasible=feasible,
-                                com_O=estimator.com_O)
-        return RrgInfo(search, delta=delta, depth=depth)
+        leaf = "entropy" if policy == "rrg-info-entropy" else "risk"
+
+        def prepared(grid, sigma):
+            return prepare_search(wrts, estimator.observation_model.sdf, grid, sigma, region, leaf=leaf,
+                                  feasible=feasible, com_O=estimator.com_O)
+
+        search = prepared(prior.grid, np.sqrt(prior.variance()))
+        refined = None
+        refinement = estimator.refinement
+        if refinement is not None and not refinement.on_lattice(prior.grid) and refinement.finer_than(prior.grid):
+            # the adaptive grid's window; its prior spread for pruning is the window's third (num_sigma = 3)
+            refined = prepared(refinement.window(prior.grid.center), np.asarray(refinement.half_extent) / 3.0)
+        return RrgInfo(search, delta=delta, depth=depth, refined_search=refined)
     raise ValueError(f"unknown policy {policy!r}; choose from {', '.join(POLICIES)}")
 
 
@@ -125,6 +133,13 @@ def object_lost(X_WO: np.ndarray) -> str | None:
     if tilt > KNOCKED_OVER_RAD:
         return f"the object was knocked over (tilted {np.rad2deg(tilt):.0f} deg)"
     return None
+
+
+def scenario_refinement(scenario: Scenario, prior: Belief):
+    """The scenario's adaptive grid (None if ``belief.refined_grid`` is ``off``), coarsening onto the prior's
+    grid before a re-orientation."""
+    refinement = scenario.belief.refinement()
+    return None if refinement is None else replace(refinement, home=prior.grid)
 
 
 def sample_true_pose(scenario: Scenario, belief: Belief) -> Scenario:
@@ -182,9 +197,9 @@ def build_episode_diagram(scenario: Scenario, policy: str = "rrg-goal", target_s
     """The closed loop of ``policy`` on the simulated station (see the module docstring), ready to simulate;
     with a ``meshcat``, the robot and object (MeshcatVisualizer) and the belief (BeliefMeshcatVisualizer)."""
     spec = load_scenario_object(scenario)
-    estimator = StateEstimator.for_object(object_geometry(spec))
     prior = initial_belief(scenario.nominal_pose.as_vector(), scenario.belief.sigma(), scenario.belief.shape,
                            scenario.belief.num_sigma)
+    estimator = StateEstimator.for_object(object_geometry(spec), refinement=scenario_refinement(scenario, prior))
     scenario = sample_true_pose(scenario, prior)
     procedure = make_procedure(policy, spec, target_success, depth=depth, estimator=estimator, prior=prior,
                                scenario=scenario)

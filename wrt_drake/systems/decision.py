@@ -67,7 +67,8 @@ class DecisionProcedureSystem(LeafSystem):
         log.steps.append({"step": request_id, "wrt": decision.wrt.name, "kind": decision.wrt.kind,
                           "final": decision.final, "risk": decision.risk,
                           "map_pose": [float(v) for v in decision.w_hat], "reason": decision.reason,
-                          "selection_time_s": selection_time_s})
+                          "selection_time_s": selection_time_s,
+                          "grid_spacing": [float(v) for v in belief.grid.spacing]})
 
     def _update(self, context, state):
         log = self.log(context)

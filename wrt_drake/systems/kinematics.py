@@ -133,6 +133,33 @@ class GantryKinematics(ArmKinematics):
         angles = seed + poses.wrap_angle(angles - seed)
         return np.concatenate([X_WE[:3, 3], angles])
 
+    def plan(self, X_WH_waypoints: np.ndarray, q_from: np.ndarray, max_joint_jump: float = 0.35,
+             names: list[str] | None = None) -> np.ndarray:
+        """As :meth:`ArmKinematics.plan`, but the hand turns at a clearance height ``z_c``, the higher of the
+        hand's height at ``q_from`` and the first waypoint's: the transit rises straight up to ``z_c`` (if the
+        first waypoint is higher), moves in joint space to the first waypoint raised to ``z_c``, and goes
+        straight down to it (if it is lower). A straight line in the wrist's angles can swing the open fingers
+        through the space beside the object (it did for the drill turned by 40 deg or more, and the cooler
+        by -40 deg); above the object and the first waypoint it swings through free space.
+        """
+        X_WH_waypoints = np.asarray(X_WH_waypoints)
+        q_from = np.asarray(q_from, dtype=float)
+        z_from, z_first = float(self.hand_pose(q_from)[2, 3]), float(X_WH_waypoints[0][2, 3])
+        z_clear = max(z_from, z_first)
+        rise = [q_from]
+        if z_clear > z_from + 1e-6:      # the gantry's z joint is the hand's height
+            q_up = q_from.copy()
+            q_up[2] += z_clear - z_from
+            steps = max(1, int(np.ceil((z_clear - z_from) / 0.05)))
+            rise = [q_from + (q_up - q_from) * k / steps for k in range(steps + 1)]
+        if z_first < z_clear - 1e-6:
+            above = X_WH_waypoints[0].copy()
+            above[2, 3] = z_clear
+            X_WH_waypoints = np.concatenate([above[None], X_WH_waypoints])
+            names = None if names is None else ["clearance above " + names[0], *names]
+        rest = super().plan(X_WH_waypoints, rise[-1], max_joint_jump, names)
+        return np.concatenate([np.stack(rise), rest[1:]])
+
     @staticmethod
     def from_hand_pose(X_WH: np.ndarray) -> np.ndarray:
         """Gantry coordinates of a hand pose (angles in their principal range)."""

@@ -20,13 +20,40 @@ MAX_DZ_M = 0.03
 
 @dataclass(frozen=True)
 class GoalRegion:
-    """Half-widths of the goal region: ``x``, ``y`` (m) in the object frame, ``theta`` (rad)."""
+    """A region of planar grasp displacements ``e = (ex, ey, etheta)`` about the goal grasp ``X_OH``:
+    half-widths ``x``, ``y`` (m) in the object frame and ``theta`` (rad) about ``center`` (default zero; a
+    calibrated goal set ``W_G`` may be lopsided, see :mod:`wrt_drake.task.goal_calibration`), and a ``shape``:
+    with ``u_k = |e_k - c_k| / h_k``, ``box`` is ``max_k u_k <= 1``, ``ellipsoid`` is ``sum_k u_k^2 <= 1``,
+    ``diamond`` is ``sum_k u_k <= 1`` (over x, y and, unless ``symmetric``, theta)."""
 
     X_OH: np.ndarray
     x: float
     y: float
     theta: float
     symmetric: bool = False
+    center: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    shape: str = "box"
+
+    def __post_init__(self):
+        if self.shape not in SHAPE_EXPONENTS:
+            raise ValueError(f"goal region shape must be one of {', '.join(SHAPE_EXPONENTS)}, got {self.shape!r}")
+
+    @property
+    def exponent(self) -> float:
+        """The ``p`` of the shape's ``p``-norm ball (inf, 2 or 1)."""
+        return SHAPE_EXPONENTS[self.shape]
+
+
+#: Goal-region shapes and their norms' exponents.
+SHAPE_EXPONENTS = {"box": np.inf, "ellipsoid": 2.0, "diamond": 1.0}
+
+
+def inside_shape(u: np.ndarray, exponent: float) -> np.ndarray:
+    """Whether the normalised offsets ``u`` (..., n), ``u_k = |e_k - c_k| / h_k``, lie in the unit ball of the
+    ``exponent``-norm (a small relative tolerance keeps a ball's own calibration points inside)."""
+    if np.isinf(exponent):
+        return np.all(u <= 1.0, axis=-1)
+    return np.sum(u ** exponent, axis=-1) <= 1.0 + 1e-9
 
 
 @dataclass(frozen=True)
@@ -63,7 +90,9 @@ def grasp_error(X_OH_actual: np.ndarray, region: GoalRegion) -> GraspError:
 
 def in_goal_region(error: GraspError, region: GoalRegion) -> bool:
     """Whether a grasp with this error is in ``G``."""
-    planar = abs(error.dx) <= region.x and abs(error.dy) <= region.y
+    cx, cy, ct = region.center
+    u = [abs(error.dx - cx) / region.x, abs(error.dy - cy) / region.y]
     if not region.symmetric:
-        planar = planar and abs(error.dtheta) <= region.theta
+        u.append(abs(error.dtheta - ct) / region.theta)
+    planar = bool(inside_shape(np.array(u), region.exponent))
     return bool(planar and abs(error.dz) <= MAX_DZ_M and error.tilt <= MAX_TILT_RAD)

@@ -1,24 +1,30 @@
-"""Calibrating a goal tolerance box against what the robot actually grasps.
+"""Calibrating a goal set against what the robot actually grasps.
 
 The risk (section III-C) counts the belief mass inside ``W_G(w_hat)`` as success: every grasp displacement
-``X_err = (ex, ey, etheta)`` inside the tolerance box must really give a held grasp. A box tuned one axis at
-a time can still fail where two offsets combine (a corner), so :func:`calibrate_tolerance` checks the
-box's corners with a success oracle and shrinks it until every corner succeeds:
+``X_err = e = (ex, ey, etheta)`` inside the region must really give a held grasp. The region is a ball of
+the ``p``-norm of the offsets from a centre ``c``, each divided by its half-width ``h_k``
+(:class:`~wrt_drake.task.goal.GoalRegion`): a ``box`` (``p = inf``), an ``ellipsoid`` (2) or a ``diamond``
+(1). Where errors add up (a turn of the object moves the grasp point too), the success region is closer to a
+diamond than to a box, and a box inside it holds a fraction of it; where they do not, a box does.
 
-* ``succeeds(e) -> bool`` runs the goal WRT with the hand displaced by ``e = (ex_m, ey_m, etheta_rad)`` from
-  the goal grasp (in the object frame) and says whether the grasp was held when lifted;
-* axes first: each half-width ``h_k`` is shrunk by ``shrink`` until both ends of its axis, ``+-h_k`` with the
-  other components zero, succeed (an offset that fails alone cannot be fixed by shrinking the others);
-* then corners: while some corner ``e = (sx hx, sy hy, st ht)``, ``s in {-1, +1}``, fails, the half-widths that
-  matter are shrunk together by ``shrink``: ``k`` matters if some failing corner succeeds with its ``k``-th
-  component set to zero (if none does alone, all matter);
-* at most ``max_rounds`` shrinking steps in each phase.
+:func:`calibrate_tolerance`, with a success oracle ``succeeds(e) -> bool`` (the goal WRT run with the hand
+displaced by ``e`` from the goal grasp, in the object frame; whether the grasp was held when lifted):
 
-A rotationally symmetric goal ignores ``etheta``: its four ``(ex, ey)`` corners are checked. The result
-records every oracle call, so a report can show which corners failed. Corners are necessary, not
-sufficient (the success region need not be convex), which is why the half-widths keep a margin: the
-bundled objects' boxes were calibrated at their corners and their faces' centres are tested at 0.8 of the
-half-widths on both robots (``tests/test_goal_regions.py``).
+* **axes**: each end of each axis, starting at ``+-grow`` times the given half-widths, is shrunk towards
+  zero by ``shrink`` until it succeeds with the other components zero (an offset that fails alone cannot be
+  fixed by shrinking the others). The ends need not be symmetric: a guarded approach forgives an object
+  further away more than one nearer. They give ``c = (lower + upper) / 2`` and ``h = (upper - lower) / 2``.
+* **shape**: the largest of box, ellipsoid, diamond whose *check points* all succeed: the ball's vertices
+  ``c +- h_k``, its edge points (two axes at ``+-h (1/2)^(1/p)``) and its diagonal points (all axes at
+  ``+-h (1/n)^(1/p)``, ``n`` the axes that matter);
+* **shrink**: if even the diamond fails somewhere, the half-widths that matter are shrunk by ``shrink``
+  (axis ``k`` matters for a failing point if the point succeeds with its ``k``-th component at ``c_k``; if no
+  axis does alone, all the point's axes matter), at most ``max_rounds`` times.
+
+A rotationally symmetric goal ignores ``etheta`` (``n = 2``). The result records every oracle call, so a
+report can show which points failed. The check points are necessary, not sufficient (the success region
+need not be convex); ``tests/test_goal_regions.py`` runs the bundled objects' goal sets at 0.9 of their
+check points in physics.
 """
 
 from __future__ import annotations
@@ -29,15 +35,25 @@ from typing import Callable
 
 import numpy as np
 
+from wrt_drake.task.goal import SHAPE_EXPONENTS
+
+
+SHAPES = ("box", "ellipsoid", "diamond")
+
 
 @dataclass
 class Calibration:
-    """The outcome: the original and calibrated half-widths ``(x_m, y_m, theta_rad)``, whether every corner of
-    the calibrated box succeeds, and each oracle call ``(e, succeeded)`` in order."""
+    """The outcome: the original half-widths ``(x_m, y_m, theta_rad)``, the axis ends ``lower`` and ``upper``,
+    the region's ``center``, half-widths ``calibrated`` and ``shape``, whether every check point of it
+    succeeds, and each oracle call ``(e, succeeded)`` in order."""
 
     original: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    center: np.ndarray
     calibrated: np.ndarray
-    all_corners_succeed: bool
+    shape: str
+    holds: bool
     trials: list = field(default_factory=list)
 
     @property
@@ -45,19 +61,45 @@ class Calibration:
         return [e for e, ok in self.trials if not ok]
 
 
-def corners(half_widths, symmetric: bool) -> list[np.ndarray]:
-    """The corners ``e`` of the box ``|e_i| <= half_widths_i`` (``etheta = 0`` when ``symmetric``)."""
-    hx, hy, ht = (float(v) for v in half_widths)
-    thetas = (0.0,) if symmetric else (-ht, ht)
-    return [np.array(corner) for corner in itertools.product((-hx, hx), (-hy, hy), thetas)]
+def corners(half_widths, symmetric: bool, center=(0.0, 0.0, 0.0)) -> list[np.ndarray]:
+    """The corners ``e`` of the box ``|e_i - center_i| <= half_widths_i`` (``etheta`` at the centre's when
+    ``symmetric``)."""
+    return _ball_points(center, half_widths, np.inf, (0, 1) if symmetric else (0, 1, 2), sizes=(None,))
+
+
+def check_points(center, half_widths, shape: str, symmetric: bool) -> list[np.ndarray]:
+    """The points of the ball ``shape`` about ``center`` that :func:`calibrate_tolerance` checks: its
+    vertices, edge points and diagonal points (see the module docstring); theta stays at the centre's when
+    ``symmetric``."""
+    dims = (0, 1) if symmetric else (0, 1, 2)
+    return _ball_points(center, half_widths, SHAPE_EXPONENTS[shape], dims, sizes=range(1, len(dims) + 1))
+
+
+def _ball_points(center, half_widths, exponent: float, dims, sizes) -> list[np.ndarray]:
+    """For each ``size`` (None: all of ``dims``), every choice of that many axes and every sign: the centre
+    moved along those axes by ``+-h_k (1 / size)^(1 / exponent)`` (on the ball's surface)."""
+    c, h = np.asarray(center, dtype=float), np.asarray(half_widths, dtype=float)
+    points = []
+    for size in sizes:
+        size = len(dims) if size is None else size
+        scale = 1.0 if np.isinf(exponent) else (1.0 / size) ** (1.0 / exponent)
+        for axes in itertools.combinations(dims, size):
+            for signs in itertools.product((-1.0, 1.0), repeat=size):
+                e = c.copy()
+                e[list(axes)] += np.asarray(signs) * scale * h[list(axes)]
+                points.append(e)
+    return points
 
 
 def calibrate_tolerance(half_widths, succeeds: Callable[[np.ndarray], bool], symmetric: bool = False,
-                        shrink: float = 0.8, max_rounds: int = 8, progress=None) -> Calibration:
-    """Shrink the box ``half_widths = (x_m, y_m, theta_rad)`` until ``succeeds`` holds at all its corners
-    (see the module docstring). ``progress(message)``, if given, is told about every round."""
+                        shrink: float = 0.8, max_rounds: int = 8, progress=None, grow: float = 1.0) -> Calibration:
+    """Find the goal set's centre, half-widths and shape inside ``+-grow * half_widths`` (``(x_m, y_m,
+    theta_rad)``) at whose check points ``succeeds`` holds (see the module docstring). ``progress(message)``,
+    if given, is told about every step."""
     if not 0.0 < shrink < 1.0:
         raise ValueError(f"shrink must be in (0, 1), got {shrink}")
+    if not grow >= 1.0:
+        raise ValueError(f"grow must be at least 1, got {grow}")
     original = np.asarray(half_widths, dtype=float).copy()
     if original.shape != (3,) or np.any(original <= 0) or not np.all(np.isfinite(original)):
         raise ValueError(f"half_widths must be three positive numbers, got {half_widths!r}")
@@ -71,28 +113,38 @@ def calibrate_tolerance(half_widths, succeeds: Callable[[np.ndarray], bool], sym
             trials.append((e.copy(), memo[key]))
         return memo[key]
 
-    box = original.copy()
-    dims = (0, 1) if symmetric else (0, 1, 2)
-
-    def report(phase: str, message: str):
+    def say(message: str):
         if progress is not None:
-            progress(f"{phase}: {message} -> {box[0] * 1000:.1f} mm, {box[1] * 1000:.1f} mm, "
-                     f"{np.rad2deg(box[2]):.1f} deg")
+            progress(message)
 
+    lower, upper = -grow * original, grow * original
+    dims = (0, 1) if symmetric else (0, 1, 2)
     for k in dims:
-        for _ in range(max_rounds):
-            ends = [np.where(np.arange(3) == k, sign * box[k], 0.0) for sign in (-1.0, 1.0)]
-            if all(ok(e) for e in ends):
-                break
-            box[k] *= shrink
-            report("axes", f"{'xyt'[k]} fails alone; shrinking it")
+        for end in (lower, upper):
+            for _ in range(max_rounds):
+                if ok(np.where(np.arange(3) == k, end[k], 0.0)):
+                    break
+                end[k] *= shrink
+                say(f"axes: {'xyt'[k]} = {end[k] / shrink:.4g} fails alone; shrinking that end to {end[k]:.4g}")
+    center, half = 0.5 * (upper + lower), 0.5 * (upper - lower)
+    if symmetric:
+        center[2], half[2] = 0.0, original[2]
+    for shape in SHAPES:
+        failed = [e for e in check_points(center, half, shape, symmetric) if not ok(e)]
+        say(f"shape: {shape} at the axis ends: {len(failed)} check point(s) fail")
+        if not failed:
+            return Calibration(original, lower, upper, center, half, shape, True, trials)
     for _ in range(max_rounds):
-        failed = [e for e in corners(box, symmetric) if not ok(e)]
+        failed = [e for e in check_points(center, half, "diamond", symmetric) if not ok(e)]
         if not failed:
             break
-        mattering = [k for k in dims if any(ok(np.where(np.arange(3) == k, 0.0, e)) for e in failed)]
-        for k in mattering or dims:
-            box[k] *= shrink
-        report("corners", f"{len(failed)} corner(s) fail; shrinking {''.join('xyt'[k] for k in mattering or dims)}")
-    held = all(ok(e) for e in corners(box, symmetric))
-    return Calibration(original=original, calibrated=box, all_corners_succeed=held, trials=trials)
+        mattering: set[int] = set()
+        for e in failed:
+            moved = [k for k in dims if e[k] != center[k]]
+            alone = [k for k in moved if ok(np.where(np.arange(3) == k, center, e))]
+            mattering.update(alone or moved)
+        for k in sorted(mattering):
+            half[k] *= shrink
+        say(f"shrink: {len(failed)} diamond point(s) fail; shrinking {''.join('xyt'[k] for k in sorted(mattering))}")
+    holds = all(ok(e) for e in check_points(center, half, "diamond", symmetric))
+    return Calibration(original, lower, upper, center, half, "diamond", holds, trials)

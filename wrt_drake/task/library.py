@@ -30,5 +30,8 @@ def goal_set_region(spec: ObjectSpec) -> GoalRegion:
 
 
 def _region(spec: ObjectSpec, tolerance) -> GoalRegion:
+    center = getattr(tolerance, "center", None)
+    center = (0.0, 0.0, 0.0) if center is None else (center.x_m, center.y_m, float(np.deg2rad(center.theta_deg)))
     return GoalRegion(X_OH=spec.goal_grasp.X_OH(), x=tolerance.x_m, y=tolerance.y_m,
-                      theta=np.deg2rad(tolerance.theta_deg), symmetric=spec.rotational_symmetry)
+                      theta=np.deg2rad(tolerance.theta_deg), symmetric=spec.rotational_symmetry, center=center,
+                      shape=getattr(tolerance, "shape", "box"))
