@@ -29,6 +29,12 @@ def test_rrg_goal_probes_until_the_risk_is_below_the_threshold():
     assert [step["final"] for step in episode.steps] == [False] * (episode.actions - 1) + [True]
     # The estimate found the can: the MAP pose is within the can's goal tolerance of the truth.
     assert np.hypot(*(episode.final_belief.map_pose() - episode.true_pose_final)[:2]) < 0.02
+    # Every step records where the object really was around its action (what the bump model is fitted to):
+    # the first starts where the episode did, and the last ends where it ended.
+    steps = episode.steps
+    assert all(np.all(np.isfinite(s["true_pose_before"] + s["true_pose_after"])) for s in steps)
+    assert np.allclose(steps[0]["true_pose_before"], episode.true_pose_initial, atol=5e-3)
+    assert np.allclose(steps[-1]["true_pose_after"], episode.true_pose_final, atol=1e-9)
 
 
 def test_open_loop_executes_the_goal_grasp_once():

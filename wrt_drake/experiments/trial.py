@@ -10,7 +10,8 @@ The record (units SI, angles in the names' units):
   ``failure_reason`` (None on success; e.g. ``outside the goal region``, ``not held when lifted``,
   ``unreachable: ...``, or ``error: ExceptionType: message`` when the trial itself raised);
 - ``actions``: actions executed; ``steps``: one dict per decision, ``{step, wrt, kind, final, risk,
-  map_pose: [x_m, y_m, theta_rad], reason, selection_time_s, outcome?}``;
+  map_pose: [x_m, y_m, theta_rad], reason, selection_time_s, grid_spacing: [m, m, rad] (the belief's cells),
+  true_pose_before, true_pose_after: [x_m, y_m, theta_rad] (the object around that action), outcome?}``;
 - ``grasp_error`` (``dx, dy`` m, ``dtheta`` rad, ``dz`` m, ``tilt`` rad, or None), ``in_goal_region``,
   ``lifted``, ``notes``;
 - ``wall_time_s``: the whole trial's wall time (s), ``host``, ``pid``, ``finished_at`` (UTC, ISO 8601).

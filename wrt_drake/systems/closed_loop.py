@@ -142,6 +142,15 @@ def scenario_refinement(scenario: Scenario, prior: Belief):
     return None if refinement is None else replace(refinement, home=prior.grid)
 
 
+def with_true_poses(step: dict, before_after) -> dict:
+    """A decision step with the object's true planar pose before and after its action (x m, y m, theta rad;
+    simulation only: NaN on a real robot), what the bump model is fitted to."""
+    if before_after is None:
+        return dict(step)
+    before, after = before_after
+    return dict(step, true_pose_before=[float(v) for v in before], true_pose_after=[float(v) for v in after])
+
+
 def sample_true_pose(scenario: Scenario, belief: Belief) -> Scenario:
     """The scenario with its true pose drawn from the initial belief (seeded), unless it gives one."""
     if scenario.true_pose is not None:
@@ -241,6 +250,7 @@ def run_episode(scenario: Scenario, policy: str = "rrg-goal", target_success: fl
     estimator_system = built.estimator
     true_initial = poses.planar_pose_from_matrix(runner.X_WO())
     final_run, status, notes = None, "running", []
+    moved: dict[int, tuple] = {}     # request id -> the object's true planar pose before and after it ran
     deadline = scenario.execution.timeout_s * 12
     for request_id in range(40):
         while True:  # wait for the decision procedure to issue this request (or to stop)
@@ -255,6 +265,8 @@ def run_episode(scenario: Scenario, policy: str = "rrg-goal", target_success: fl
             status = log.status
             break
         run = runner.run_until_done(request_id, lift=log.request.lift)
+        moved[request_id] = (poses.planar_pose_from_matrix(run.X_WO_before),
+                             poses.planar_pose_from_matrix(run.X_WO_after))
         if run.status == "unreachable" and not log.request.lift:
             notes.append(f"step {request_id}: {run.message}; choosing again")
             continue
@@ -272,7 +284,8 @@ def run_episode(scenario: Scenario, policy: str = "rrg-goal", target_success: fl
             break
     log = decision.log(decision_context)
     belief = estimator_system.memory(estimator_system.GetMyContextFromRoot(runner.context)).belief
-    return EpisodeResult(policy=policy, status=status, steps=list(log.steps), final_run=final_run,
+    steps = [with_true_poses(step, moved.get(step["step"])) for step in log.steps]
+    return EpisodeResult(policy=policy, status=status, steps=steps, final_run=final_run,
                          true_pose_initial=true_initial,
                          true_pose_final=poses.planar_pose_from_matrix(runner.X_WO()), final_belief=belief,
                          wall_time_s=time.perf_counter() - start, notes=notes)
