@@ -17,7 +17,7 @@ install: $(STAMP)
 ## demo: one simulated episode, headless: the floating BarrettHand feels its way to a grasp of the long box,
 ## whose pose is known only to 5 cm / 30 deg (RRG-Info, depth 1), and prints each step and the outcome.
 demo: $(STAMP)
-	$(VENV)/bin/wrt-drake simulate --object box --policy rrg-info --depth 1 --uncertainty high --seed 2
+	$(VENV)/bin/wrt-drake simulate --object box --policy rrg-info --depth 1 --uncertainty high --seed 5
 
 ## test: the whole test suite.
 test: $(STAMP)

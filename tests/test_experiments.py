@@ -300,11 +300,12 @@ def _wait_for_lines(path: Path, count: int, process, timeout_s: float = 120.0):
 
 def test_killed_and_interrupted_campaigns_resume_without_losing_or_repeating_a_trial(tmp_path):
     out = tmp_path / "run"
+    # 24 short trials (about 1 s each): long enough that an interrupt lands before the end on any machine.
     options = ["experiment", "--out", str(out), "--objects", "can", "--uncertainty", "none",
-               "--strategies", "open-loop", "rrg-goal", "--trials", "4", "--workers", "2", "--no-progress"]
+               "--strategies", "open-loop", "rrg-goal", "--trials", "12", "--workers", "2", "--no-progress"]
     path = results_path(out)
     expected = sorted(t.trial_id for t in Campaign(objects=("can",), uncertainties=("none",),
-                                                    strategies=("open-loop", "rrg-goal"), trials=4).expand())
+                                                    strategies=("open-loop", "rrg-goal"), trials=12).expand())
     # 1. Ctrl-C after the first record: exit 130, told how to resume.
     first = _cli(*options)
     _wait_for_lines(path, 1, first)
@@ -313,7 +314,7 @@ def test_killed_and_interrupted_campaigns_resume_without_losing_or_repeating_a_t
     assert first.returncode == 130, err
     assert f"resume with: wrt-drake experiment --out {out} --resume" in err
     recorded = _lines(path)
-    assert 1 <= len(recorded) < 8
+    assert 1 <= len(recorded) < 24
     # 2. Resume, then SIGKILL the whole process group (main and workers) after one more record, as a crash
     #    would, and leave a torn line as if the kill had landed inside a write.
     second = _cli(*options, "--resume", start_new_session=True)
@@ -321,14 +322,14 @@ def test_killed_and_interrupted_campaigns_resume_without_losing_or_repeating_a_t
     os.killpg(second.pid, signal.SIGKILL)
     second.communicate(timeout=30)
     recorded = _lines(path)
-    assert len(recorded) < 8, "the campaign finished before it could be killed"
+    assert len(recorded) < 24, "the campaign finished before it could be killed"
     with open(path, "ab") as handle:
         handle.write(b'{"trial_id": "can/none/rrg-goal/t0.9/floating/3", "succ')
     # 3. Resume (no campaign options: they come from the manifest) to the end.
     third = _cli("experiment", "--out", str(out), "--resume", "--no-progress")
     stdout, err = third.communicate(timeout=300)
     assert third.returncode == 0, err
-    assert "torn trailing line" in err and "8/8 trials recorded" in stdout
+    assert "torn trailing line" in err and "24/24 trials recorded" in stdout
     final = _lines(path)
     assert final[:len(recorded)] == recorded                       # nothing recorded was lost or rewritten
     assert sorted(_ids_in_file(path)) == expected                  # every trial exactly once
