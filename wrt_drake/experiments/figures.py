@@ -17,8 +17,8 @@ import numpy as np
 
 from wrt_drake.cache import atomic_write_text
 from wrt_drake.experiments.results import read_results, results_path
-from wrt_drake.experiments.stats import (CONFIDENCE, INTERVAL_METHOD, selection_time_table, strategy_sort_key,
-                                         success_table, tradeoff_cells, tradeoff_table)
+from wrt_drake.experiments.stats import (CONFIDENCE, INTERVAL_METHOD, risk_calibration_table, selection_time_table,
+                                         strategy_sort_key, success_table, tradeoff_cells, tradeoff_table)
 
 _LEVEL_TEXT = {"low": "low uncertainty (1 cm, 1 cm, 3 deg)", "high": "high uncertainty (5 cm, 5 cm, 30 deg)",
                "none": "known pose"}
@@ -134,6 +134,39 @@ def selection_time_chart(rows: list[dict], path: Path) -> Path:
     return path
 
 
+def risk_calibration_chart(rows: list[dict], path: Path) -> Path:
+    """Observed failure rate of the final grasps against their predicted risk (per risk bin, 90 % intervals),
+    a series per uncertainty level, and the diagonal a calibrated risk would follow."""
+    fig = _figure(6.0, 4.6)
+    ax = fig.add_subplot()
+    levels = list(dict.fromkeys(r["uncertainty"] for r in rows))
+    colours = _colours(levels)
+    ax.plot([0, 1], [0, 1], color="0.6", linestyle="--", linewidth=1, label="calibrated")
+    for level in levels:
+        points = [r for r in rows if r["uncertainty"] == level]
+        x = np.array([p["mean_risk"] for p in points])
+        y = np.array([p["failure_rate"] for p in points])
+        err = [y - np.array([p["lower"] for p in points]), np.array([p["upper"] for p in points]) - y]
+        ax.errorbar(x, y, yerr=err, marker="o", capsize=3, color=colours[level], label=f"{level} uncertainty")
+        for p in points:
+            ax.annotate(f"n={p['grasps']}", (p["mean_risk"], p["failure_rate"]), textcoords="offset points",
+                        xytext=(5, 4), fontsize=7)
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1)
+    ax.set_xlabel("predicted risk of the final grasp (bin mean)")
+    ax.set_ylabel("observed failure rate")
+    ax.set_title("Is the risk a probability? Final grasps of RRG-Goal and RRG-Info")
+    ax.grid(alpha=0.3)
+    if levels:
+        ax.legend(fontsize=8)
+    else:
+        ax.text(0.5, 0.5, "no final grasp with a risk recorded", transform=ax.transAxes, ha="center")
+    fig.supxlabel(f"Points: risk bins; error {_INTERVAL_TEXT}. Below the diagonal: the risk is conservative.",
+                  fontsize=7)
+    fig.savefig(path)
+    return path
+
+
 def make_figures(out_dir, figures_dir=None, log=None) -> dict:
     """Draw every figure the records of ``out_dir/results.jsonl`` allow into ``figures_dir`` (default
     ``out_dir/figures``). Returns ``{"files": [paths], "tables": {...}, "problems": [...]}``."""
@@ -157,7 +190,9 @@ def make_figures(out_dir, figures_dir=None, log=None) -> dict:
             files.append(tradeoff_chart(rows, object_name, level, folder / f"tradeoff_{object_name}_{level}.png"))
     timing = selection_time_table(records)
     files.append(selection_time_chart(timing, folder / "selection_time.png"))
+    calibration = risk_calibration_table(records)
+    files.append(risk_calibration_chart(calibration, folder / "risk_calibration.png"))
     tables = {"interval": f"{int(CONFIDENCE * 100)}% two-sided {INTERVAL_METHOD}", "success": success,
-              "tradeoff": tradeoffs, "selection_time": timing}
+              "tradeoff": tradeoffs, "selection_time": timing, "risk_calibration": calibration}
     atomic_write_text(folder / "summary.json", json.dumps(tables, indent=2, allow_nan=True) + "\n")
     return {"files": files, "tables": tables, "problems": read.problems(), "folder": folder}

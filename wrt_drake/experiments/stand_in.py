@@ -46,7 +46,7 @@ def stand_in_trial(trial, duration_s: float = 0.0, success_rate: float = 0.7, at
     success = draw < success_rate
     record = identity_fields(trial) | {
         "true_pose": pose_dict(scenario.true_planar_pose()), "success": success,
-        "status": "grasped" if success else "failed",
+        "status": "grasped",      # as a real episode's: the final grasp was executed (success says how it went)
         "failure_reason": None if success else "outside the goal region", "actions": 1,
         "steps": [{"step": 0, "wrt": "goal", "kind": "goal", "final": True, "risk": draw, "map_pose": [0.0, 0.0, 0.0],
                    "reason": "stand-in", "selection_time_s": 1e-3 * (trial.depth or 0.5)}],
