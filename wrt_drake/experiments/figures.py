@@ -161,8 +161,8 @@ def risk_calibration_chart(rows: list[dict], path: Path) -> Path:
         ax.legend(fontsize=8)
     else:
         ax.text(0.5, 0.5, "no final grasp with a risk recorded", transform=ax.transAxes, ha="center")
-    fig.supxlabel(f"Points: risk bins; error {_INTERVAL_TEXT}. Below the diagonal: the risk is conservative.",
-                  fontsize=7)
+    fig.supxlabel(f"Points: risk bins; error {_INTERVAL_TEXT}.\nBelow the diagonal: the risk overstates the "
+                  "failures (conservative).", fontsize=7)
     fig.savefig(path)
     return path
 
