@@ -108,9 +108,10 @@ def test_the_risk_counts_the_calibrated_goal_set_while_grasps_are_judged_by_the_
     assert (goal_set_region(own).x, goal_set_region(own).theta) == (goal_region(own).x, goal_region(own).theta)
 
 
+@pytest.mark.parametrize("level", [HIGH_UNCERTAINTY, LOW_UNCERTAINTY])
 @pytest.mark.parametrize("center, shape", [(None, None), (LOPSIDED, "box"), (LOPSIDED, "diamond")])
 @pytest.mark.parametrize("name", ["power_drill", "cooler", "can"])
-def test_the_cell_fractions_skip_no_cell_that_brute_force_would_count(name, center, shape):
+def test_the_cell_fractions_skip_no_cell_that_brute_force_would_count(name, center, shape, level):
     """goal_fraction samples only cells near W_G's boundary; sampling every cell must give the same (also
     for a lopsided box and a diamond)."""
     from dataclasses import replace
@@ -121,7 +122,7 @@ def test_the_cell_fractions_skip_no_cell_that_brute_force_would_count(name, cent
     region = goal_set_region(load_object(name))
     if center is not None:
         region = replace(region, center=center, shape=shape)
-    grid = initial_belief((0.0, 0.0, 0.0), HIGH_UNCERTAINTY).grid
+    grid = initial_belief((0.0, 0.0, 0.0), level).grid     # the coarse grid and the fine (refined) one
     w_hat = (0.013, -0.007, 0.05)
     W = grid.poses()
     ticks = (np.arange(CELL_SAMPLES) + 0.5) / CELL_SAMPLES - 0.5
@@ -129,3 +130,5 @@ def test_the_cell_fractions_skip_no_cell_that_brute_force_would_count(name, cent
                      for u in ticks for v in ticks for t in ticks], axis=0)
     assert np.array_equal(goal_fraction(grid, w_hat, region), brute)
     assert 0.0 < brute.sum()
+    if level == LOW_UNCERTAINTY:          # the fine cells: some lie wholly inside (the interior shortcut)
+        assert (brute == 1.0).any()

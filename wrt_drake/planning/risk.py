@@ -19,7 +19,6 @@ alone makes the risk too low. :func:`goal_fraction` therefore gives each cell th
 
 from __future__ import annotations
 
-from dataclasses import replace
 
 import numpy as np
 
@@ -42,24 +41,21 @@ def goal_fraction(grid: PoseGrid, w_hat, region: GoalRegion, samples: int = CELL
 
     Only cells that can reach into ``W_G`` are sampled: moving a pose by ``delta`` within its cell moves the
     grasp error by at most ``|delta_xy| + (2 |p*| + 2 r + 0.05 m) |delta_theta|`` (``p*`` the goal hand
-    position in O, ``r`` the region's furthest reach ``max(|c_x| + x, |c_y| + y)`` along x or y), so a cell whose centre is outside the region grown by that much has none of its poses inside, and one
-    whose centre is inside the region shrunk by that much has all of them inside.
+    position in O, ``r`` the region's furthest reach ``max(|c_x| + x, |c_y| + y)`` along x or y), so a cell
+    whose centre's error moved that much nearer the region's centre on every axis is outside has none of
+    its poses inside, and one whose centre's error moved that much further out is inside has all of them
+    inside (see :func:`in_goal_set`'s ``margin``).
     """
     W = grid.poses()
     half = 0.5 * grid.spacing
     reach = max(abs(region.center[0]) + region.x, abs(region.center[1]) + region.y)
     lever = 2.0 * float(np.hypot(*region.X_OH[:2, 3])) + 2.0 * reach + 0.05
     grow = float(np.hypot(half[0], half[1])) + lever * half[2]
-    # The grown region's bounding box contains every pose within reach of the region (for any shape).
-    grown = replace(region, x=region.x + grow, y=region.y + grow, theta=region.theta + half[2], shape="box")
-    candidates = in_goal_set(W, w_hat, grown)
+    candidates = in_goal_set(W, w_hat, region, margin=(-grow, -grow, -half[2]))
     fraction = np.zeros(W.shape[:-1])
-    box = region.shape == "box"      # the interior shortcut below is exact for a box only
-    if box and min(region.x, region.y) > grow and (region.symmetric or region.theta > half[2]):  # centre kept
-        shrunk = replace(region, x=region.x - grow, y=region.y - grow, theta=max(region.theta - half[2], 0.0))
-        interior = in_goal_set(W, w_hat, shrunk)
-        fraction[interior] = 1.0
-        candidates &= ~interior
+    interior = in_goal_set(W, w_hat, region, margin=(grow, grow, half[2]))
+    fraction[interior] = 1.0
+    candidates &= ~interior
     ticks = (np.arange(samples) + 0.5) / samples - 0.5
     offsets = np.stack(np.meshgrid(ticks, ticks, ticks, indexing="ij"), axis=-1).reshape(-1, 3) * grid.spacing
     inside = in_goal_set(W[candidates][:, None, :] + offsets[None], w_hat, region)
@@ -67,11 +63,25 @@ def goal_fraction(grid: PoseGrid, w_hat, region: GoalRegion, samples: int = CELL
     return fraction
 
 
-def in_goal_set(W: np.ndarray, w_hat, region: GoalRegion) -> np.ndarray:
-    """Whether each pose ``w`` of ``W`` (..., 3) is in ``W_G(w_hat)``.
+def in_goal_set(W: np.ndarray, w_hat, region: GoalRegion, margin=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """Whether each pose ``w`` of ``W`` (..., 3) is in ``W_G(w_hat)``. With a ``margin`` ``m = (m_xy, m_xy,
+    m_theta)``: for ``m > 0``, whether every grasp error within ``m`` of the pose's (per axis) is in; for
+    ``m < 0``, whether some one is. The shapes are convex, symmetric about their centres and shrink as any
+    ``|e_k - c_k|`` grows, so both are the one error ``max(|e_k - c_k| + m_k, 0)``.
 
     The grasp error ``e`` must lie in the region's shape about its centre ``c`` (see
     :class:`~wrt_drake.task.goal.GoalRegion`; a box is ``|e - c| <= (x, y, theta)``).
+    """
+    d = grasp_offsets(W, w_hat, region)
+    half = (region.x, region.y) if region.symmetric else (region.x, region.y, region.theta)
+    u = np.stack([np.maximum(np.abs(dk) + mk, 0.0) / hk for dk, mk, hk in zip(d, margin, half)], -1)
+    return inside_shape(u, region.exponent)
+
+
+def grasp_offsets(W: np.ndarray, w_hat, region: GoalRegion) -> tuple:
+    """The grasp error of every pose ``w`` of ``W`` minus the region's centre: ``(ex - c_x, ey - c_y)`` for a
+    symmetric object, also ``etheta - c_theta`` otherwise.
+
     For planar poses the grasp error reduces to planar algebra: the hand's goal position ``p*`` (x, y of
     ``X_OH*``) and heading move with ``w_hat``, and are seen from ``w``.
     """
@@ -89,14 +99,12 @@ def in_goal_set(W: np.ndarray, w_hat, region: GoalRegion) -> np.ndarray:
         # Remove the rotation about O's axis (every turn of the goal is a goal): compare radii and heights.
         cr, sr = np.cos(-dtheta), np.sin(-dtheta)
         ex, ey = cr * px - sr * py - p_goal[0], sr * px + cr * py - p_goal[1]
-        return inside_shape(np.stack([np.abs(ex - cx) / region.x, np.abs(ey - cy) / region.y], -1),
-                            region.exponent)
+        return ex - cx, ey - cy
     # Non-symmetric: the planar displacement X_err = X_OH X_OH*^-1, whose translation is p - R(dtheta) p*.
     cd, sd = np.cos(dtheta), np.sin(dtheta)
     ex = px - (cd * p_goal[0] - sd * p_goal[1])
     ey = py - (sd * p_goal[0] + cd * p_goal[1])
-    return inside_shape(np.stack([np.abs(ex - cx) / region.x, np.abs(ey - cy) / region.y,
-                                  np.abs(dtheta - ct) / region.theta], -1), region.exponent)
+    return ex - cx, ey - cy, dtheta - ct
 
 
 def risk(belief: Belief, region: GoalRegion, w_hat=None) -> float:
