@@ -308,9 +308,15 @@ def test_the_risk_calibration_bins_final_grasps_by_predicted_risk_and_counts_fai
 
 # ---- real episodes through the command line ---------------------------------------------------------------
 
+def _default_sigint():
+    # A test run started in the background (``nohup make test &``) inherits SIGINT ignored, and Python then
+    # keeps ignoring it; a user's Ctrl-C reaches a foreground campaign, so give the child the default.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _cli(*args, **popen):
     return subprocess.Popen([sys.executable, "-m", "wrt_drake.cli", *args], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, **popen)
+                            stderr=subprocess.PIPE, text=True, preexec_fn=_default_sigint, **popen)
 
 
 def _wait_for_lines(path: Path, count: int, process, timeout_s: float = 120.0):
