@@ -16,6 +16,11 @@ The state machine lives in :class:`ExecutorMemory`, one abstract state; phases a
 ``retreat`` (when the previous action left the arm away from the start), ``preshape``, ``follow``, ``close``, ``squeeze``, ``lift``, ``hold``, ``done``; a re-orientation WRT goes from
 ``squeeze`` through ``turn`` (raise, turn about the vertical through the hand, set down), ``release`` and
 ``withdraw`` instead of lifting.
+
+The update runs every control period, so it is kept cheap: the memory is copied shallowly (no field is
+modified in place), and the ``tactile`` input is read only in the phases that use it (``follow`` and
+``close``; a tactile frame is a pure function of the plant's state and the time, so reading it less often
+changes nothing).
 """
 
 from __future__ import annotations
@@ -39,6 +44,7 @@ REORIENT_RAISE_M = 0.015    # how high a re-orientation lifts the object before 
 OPEN_TIMEOUT_S = 1.5        # longest wait for the fingers to open (a finger held by the object stays put)
 OPEN_RAD = 0.1              # inner joints below this count as open
 REORIENT_WITHDRAW_M = 0.08  # how far the open hand backs off upward afterwards
+TACTILE_PHASES = frozenset({"follow", "close"})  # the phases that read the tactile input
 
 
 @dataclass(frozen=True)
@@ -107,7 +113,12 @@ def interpolate_path(times: np.ndarray, q_path: np.ndarray, t: float) -> np.ndar
 
 @dataclass
 class ExecutorMemory:
-    """Everything the executor remembers; arrays in it are never modified in place (cheap copies)."""
+    """Everything the executor remembers.
+
+    No field is ever modified in place (arrays are replaced, the per-sample records are tuples that grow by
+    concatenation), so a shallow copy is a full copy: ``copy.copy`` and ``copy.deepcopy`` (what Drake does
+    to clone abstract state, twice per update) both make one.
+    """
 
     phase: str = "idle"
     request: ActionRequest | None = None
@@ -118,9 +129,9 @@ class ExecutorMemory:
     t_start: float = 0.0
     path_q: np.ndarray | None = None
     path_t: np.ndarray | None = None
-    executed_q: list = field(default_factory=list)
-    arm_X_WH: list = field(default_factory=list)
-    arm_hand_q: list = field(default_factory=list)
+    executed_q: tuple = ()   # per sample of the follow phase: measured arm joints,
+    arm_X_WH: tuple = ()     # the hand pose they give,
+    arm_hand_q: tuple = ()   # and the measured hand joints
     arm_contacts: tuple = ()
     arm_by_contact: bool = False
     finger_active: tuple = (True, True, True)
@@ -132,11 +143,13 @@ class ExecutorMemory:
     result: ExecutionResult | None = None
     completed: tuple = ()  # every result so far, oldest first (a runner may look past the current one)
 
-    def __deepcopy__(self, memo):
-        clone = copy.copy(self)
-        for name in ("executed_q", "arm_X_WH", "arm_hand_q"):
-            setattr(clone, name, list(getattr(self, name)))
+    def __copy__(self):
+        clone = object.__new__(type(self))
+        clone.__dict__.update(self.__dict__)
         return clone
+
+    def __deepcopy__(self, memo):
+        return self.__copy__()
 
 
 class WrtExecutor(LeafSystem):
@@ -181,15 +194,16 @@ class WrtExecutor(LeafSystem):
 
     # ------------------------------------------------------------------------------------------ update
     def _update(self, context, state):
-        memory = copy.deepcopy(self._memory(context))
+        memory = copy.copy(self._memory(context))
         t = context.get_time()
         n = self._kin.num_positions
         arm_q = self._arm_state_port.Eval(context)[:n]
         hand_q = self._hand_state_port.Eval(context)[: hand_layout.NUM_JOINTS]
-        tactile: TactileFrame = self._tactile_port.Eval(context)
         request: ActionRequest | None = self._request_port.Eval(context)
         if request is not None and request.request_id != memory.handled_id and memory.phase in ("idle", "done"):
             self._start(memory, request, arm_q, t)
+        tactile: TactileFrame | None = (self._tactile_port.Eval(context) if memory.phase in TACTILE_PHASES
+                                        else None)
         step = getattr(self, f"_phase_{memory.phase}")
         step(memory, t, np.asarray(arm_q), np.asarray(hand_q), tactile)
         state.get_mutable_abstract_state(self._memory_index).set_value(memory)
@@ -203,7 +217,7 @@ class WrtExecutor(LeafSystem):
         memory.handled_id = request.request_id
         memory.result = None
         memory.t_start = t
-        memory.arm_X_WH, memory.arm_hand_q, memory.executed_q = [], [], []
+        memory.arm_X_WH, memory.arm_hand_q, memory.executed_q = (), (), ()
         memory.arm_contacts, memory.arm_by_contact = (), False
         memory.finger_active = (True, True, True)
         memory.finger_by_contact = (False, False, False)
@@ -304,9 +318,9 @@ class WrtExecutor(LeafSystem):
         return int(np.argmin(distances))
 
     def _phase_follow(self, memory, t, arm_q, hand_q, tactile):
-        memory.arm_X_WH.append(self._kin.hand_pose(arm_q))
-        memory.arm_hand_q.append(hand_q.copy())
-        memory.executed_q.append(arm_q.copy())
+        memory.arm_X_WH += (self._kin.hand_pose(arm_q),)
+        memory.arm_hand_q += (hand_q.copy(),)
+        memory.executed_q += (arm_q.copy(),)
         if tactile.any_contact():
             memory.arm_contacts = tactile.contacts
             memory.arm_by_contact = True

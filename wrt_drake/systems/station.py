@@ -96,14 +96,18 @@ def load_scenario_object(scenario: Scenario) -> ObjectSpec:
 
 class HandCommandToTargets(LeafSystem):
     """``[spread, f1, f2, f3]`` -> eight joint targets in the plant's actuator order (spread mirrored,
-    fingertip coupled as ``tip = inner / 3``), like the BarrettHand's own controller."""
+    fingertip coupled as ``tip = inner / 3``), like the BarrettHand's own controller.
+
+    The targets depend on the command alone, so the output is recomputed only when the command is (once
+    per control tick, when the executor's state changes), not at every plant step."""
 
     def __init__(self, actuator_joint_names: list[str]):
         super().__init__()
         order = [hand_layout.JOINT_NAMES.index(name) for name in actuator_joint_names]
         self._order = np.array(order)
-        self.DeclareVectorInputPort("command", hand_layout.COMMAND_SIZE)
-        self.DeclareVectorOutputPort("targets", len(order), self._calc)
+        command = self.DeclareVectorInputPort("command", hand_layout.COMMAND_SIZE)
+        self.DeclareVectorOutputPort("targets", len(order), self._calc,
+                                     prerequisites_of_calc={self.input_port_ticket(command.get_index())})
 
     def targets_for(self, command: np.ndarray) -> np.ndarray:
         return np.asarray(hand_layout.expand_command(command))[self._order]

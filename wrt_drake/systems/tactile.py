@@ -76,26 +76,32 @@ def perturb_direction(n: np.ndarray, sigma: float, rng: np.random.Generator) -> 
 
 
 def _collect_wrenches(contact_results: ContactResults, geometry_to_site: dict):
-    """Per sensor: the list of (p_WC, f_W) forces the world applies to that sensor's geometry."""
+    """Per sensor: the list of (p_WC, f_W) forces the world applies to that sensor's geometry, in the order
+    of the contacts in ``contact_results``.
+
+    A contact's force and point are read only if it touches a sensor's geometry (most contacts are the
+    object's with the table, or with unsensed geometry), which keeps this cheap at every control tick.
+    """
     forces: dict[str, list] = {}
+
+    def add(p_WC, f, signed_sites):
+        for site, sign in signed_sites:
+            if site is not None:
+                forces.setdefault(site.name, []).append((p_WC, sign * f))
+
     for i in range(contact_results.num_point_pair_contacts()):
         info = contact_results.point_pair_contact_info(i)
         pair = info.point_pair()
-        f_on_B = np.asarray(info.contact_force())
-        p_WC = np.asarray(info.contact_point())
-        for geometry_id, sign in ((pair.id_A, -1.0), (pair.id_B, 1.0)):
-            site = geometry_to_site.get(geometry_id)
-            if site is not None:
-                forces.setdefault(site.name, []).append((p_WC, sign * f_on_B))
+        site_A, site_B = geometry_to_site.get(pair.id_A), geometry_to_site.get(pair.id_B)
+        if site_A is not None or site_B is not None:  # the force is the one on B
+            add(np.asarray(info.contact_point()), np.asarray(info.contact_force()), ((site_A, -1.0), (site_B, 1.0)))
     for i in range(contact_results.num_hydroelastic_contacts()):
         info = contact_results.hydroelastic_contact_info(i)
         surface = info.contact_surface()
-        f_on_M = np.asarray(info.F_Ac_W().translational())
-        p_WC = np.asarray(surface.centroid())
-        for geometry_id, sign in ((surface.id_M(), 1.0), (surface.id_N(), -1.0)):
-            site = geometry_to_site.get(geometry_id)
-            if site is not None:
-                forces.setdefault(site.name, []).append((p_WC, sign * f_on_M))
+        site_M, site_N = geometry_to_site.get(surface.id_M()), geometry_to_site.get(surface.id_N())
+        if site_M is not None or site_N is not None:  # the force is the one on M
+            add(np.asarray(surface.centroid()), np.asarray(info.F_Ac_W().translational()),
+                ((site_M, 1.0), (site_N, -1.0)))
     return forces
 
 
