@@ -62,7 +62,7 @@ def reference_update(belief: Belief, observation, estimator: StateEstimator) -> 
     # Observation: log Pr(o | w_j) for every cell.
     # The same swept-path samples as the fast path (sampling is not what is being compared).
     sweeps = [model.swept_points(aspect, grid) for aspect in observation.aspects]
-    unique = [c for _, c in unique_contacts(observation)]
+    unique = [(model.contact_patch(aspect, c), c) for aspect, c in unique_contacts(observation)]
     log_l = np.zeros(len(W))
     for j, (x, y, theta) in enumerate(W):
         c, s = np.cos(theta), np.sin(theta)
@@ -74,9 +74,11 @@ def reference_update(belief: Belief, observation, estimator: StateEstimator) -> 
             depth = max(0.0, -float(model.sdf.distance((points - t) @ R_OW.T).min()))
             depth = min(depth, config.depth_cap_sigmas * config.sigma_path)
             log_l[j] -= 0.5 * (depth / config.sigma_path) ** 2
-        for contact in unique:
-            distance, normal_O = model.sdf.distance_and_normal(((contact.p_W - t) @ R_OW.T)[None])
-            normal_W = R_OW.T @ normal_O[0]
+        for patch, contact in unique:  # the patch point of least signed distance stands for the contact
+            distance, normal_O = model.sdf.distance_and_normal((patch - t) @ R_OW.T)
+            nearest = int(np.argmin(distance))
+            normal_W = R_OW.T @ normal_O[nearest]
+            distance = distance[nearest:nearest + 1]
             angle = np.arccos(np.clip(normal_W @ contact.n_W, -1.0, 1.0))
             tip = contact.kind == "fingertip_ft"
             sigma_l = config.fingertip_sigma_location if tip else config.pad_sigma_location

@@ -14,6 +14,19 @@ For one aspect with swept path ``psi`` and contacts ``c``:
   the face normal. Fingertip sensors: sigma_l = 0.5 cm, sigma_n = 30 deg; pads are reported at the pad centre
   with the pad normal: sigma_l = 1 cm, sigma_n = 90 deg.
 
+  Pads, our change (``pad_location = "surface"``, the default): a binary pad says only that the object
+  touches it *somewhere*, and its centre can be 35 mm from that place (a finger's inner pad is 70 mm long).
+  Measuring ``d_l`` from the centre pulls the belief towards the hand by up to that much: on the pitcher the
+  maximum-likelihood pose after a body touch sat 4-8 mm off the true one, and repeated touches walked the
+  belief 10-20 mm away. So for a pad ``d_l = |min_{p in S} phi_O(p)|``, the distance by which the object's
+  surface misses (or crosses) the pad's sensing surface ``S`` (sampled on its collision face, placed by the
+  aspect's final hand pose and joint angles), and ``d_n`` is measured at that nearest point ``p*``. The
+  surface is known to within the sampling, so the pads' ``sigma_l`` is 4 mm rather than the paper's 1 cm
+  (which covered the pad's extent): on the pitcher, 16 of 16 low-uncertainty episodes then succeeded, against
+  10 of 16 with the centre model and 14 of 16 with the surface model at 1 cm (and 80 of 80 over the ten
+  objects, 8 each, against 75 of 80). ``pad_location = "centre"``
+  (with ``pad_sigma_location = 0.01``) restores the paper's model.
+
 ``Pr(o | w, a)`` is the product over the four aspects. Everything is computed as a log-likelihood
 (Gaussian normalising constants dropped: they are the same for every cell and cancel in the update).
 """
@@ -25,12 +38,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from wrt_drake.belief.grid import PoseGrid
-from wrt_drake.geometry.hand_points import HAND_REACH_M, finger_links
+from wrt_drake.geometry.hand_points import HAND_REACH_M, finger_links, pad_surface_points_W
 from wrt_drake.geometry.swept_volume import region_swept_points
-from wrt_drake.geometry.penetration import max_penetration, nearest_face
+from wrt_drake.geometry.penetration import max_penetration, nearest_surface
 from wrt_drake.geometry.sdf import SignedDistanceGrid
 from wrt_drake.task.observation import ARM_ASPECT, Aspect, Contact, Observation
 
+
+#: Where a pad contact is measured from (see the module docstring).
+PAD_LOCATIONS = ("surface", "centre")
 
 #: Cells whose posterior is provably below exp(-PRUNE_LOG_RATIO) of the best cell's are not evaluated further.
 PRUNE_LOG_RATIO = 40.0
@@ -46,18 +62,26 @@ class ObservationModelConfig:
 
     ``sigma_path``: ``sigma_p`` of ``P_f``; ``depth_cap_sigmas``: ``d_max / sigma_p``; ``floor_arm_m`` / ``floor_finger_rad``: the final segment dropped from
     a path that ended on a contact (``floor(psi)``); ``sweep_step_m``: the largest gap between consecutive
-    samples of any hand point along the swept path (thin features are never jumped over).
+    samples of any hand point along the swept path (thin features are never jumped over);
+    ``pad_location``: where a pad contact is measured from, ``"surface"`` (its sensing surface, sampled
+    ``pad_spacing_m`` apart) or ``"centre"`` (the paper's: the reported pad centre).
     """
 
     sigma_path: float = 0.005
     fingertip_sigma_location: float = 0.005
     fingertip_sigma_normal: float = float(np.deg2rad(30.0))
-    pad_sigma_location: float = 0.01
+    pad_sigma_location: float = 0.004
     pad_sigma_normal: float = float(np.deg2rad(90.0))
     floor_arm_m: float = 0.005
     floor_finger_rad: float = 0.08
     sweep_step_m: float = 0.004
     depth_cap_sigmas: float = 4.0
+    pad_location: str = "surface"
+    pad_spacing_m: float = 0.008
+
+    def __post_init__(self):
+        if self.pad_location not in PAD_LOCATIONS:
+            raise ValueError(f"pad_location {self.pad_location!r}: choose one of {PAD_LOCATIONS}")
 
 
 def validate(observation: Observation) -> None:
@@ -92,8 +116,9 @@ def floored_path(aspect: Aspect, floor_arm_m: float, floor_finger_rad: float) ->
     return X[: last + 1], q[: last + 1]
 
 
-def unique_contacts(observation: Observation) -> list[tuple[str, Contact]]:
-    """Each contact once: a finger that was already touching when the arm stopped repeats the arm's reading."""
+def unique_contacts(observation: Observation) -> list[tuple[Aspect, Contact]]:
+    """Each contact once, with the aspect it was read in: a finger that was already touching when the arm
+    stopped repeats the arm's reading."""
     seen = []
     out = []
     for aspect in observation.aspects:
@@ -102,7 +127,7 @@ def unique_contacts(observation: Observation) -> list[tuple[str, Contact]]:
             if key in seen:
                 continue
             seen.append(key)
-            out.append((aspect.name, contact))
+            out.append((aspect, contact))
     return out
 
 
@@ -157,17 +182,28 @@ class ObservationModel:
         depth = max_penetration(points, grid.xs, grid.ys, grid.thetas, self.sdf, active=active, cap=cap)
         return -0.5 * (np.minimum(depth, cap) / c.sigma_path) ** 2
 
-    def contact_log_likelihood(self, contacts: list[Contact], grid: PoseGrid) -> np.ndarray:
-        """``sum_i log G(d_l(l_i, f*)) + log G(d_n(n_i, f*))`` for the given contacts."""
+    def contact_patch(self, aspect: Aspect, contact: Contact) -> np.ndarray:
+        """The points (K, 3) in W that ``contact`` says the object's surface reaches: a fingertip's estimated
+        location, or (``pad_location = "surface"``) a pad's sensing surface at the aspect's final hand pose
+        and joint angles."""
+        if contact.kind == "pad" and self.config.pad_location == "surface":
+            return pad_surface_points_W(contact.sensor, aspect.X_WH_final, aspect.hand_q_final,
+                                        self.config.pad_spacing_m)
+        return np.asarray(contact.p_W, dtype=float).reshape(1, 3)
+
+    def contact_log_likelihood(self, contacts: list[tuple[Aspect, Contact]], grid: PoseGrid,
+                               active: np.ndarray | None = None) -> np.ndarray:
+        """``sum_i log G(d_l(l_i, f*)) + log G(d_n(n_i, f*))`` for the given (aspect, contact) pairs
+        (``-inf`` where ``active`` is False)."""
         if not contacts:
             return np.zeros(grid.shape)
         c = self.config
-        locations = np.stack([contact.p_W for contact in contacts])
-        normals = np.stack([contact.n_W / np.linalg.norm(contact.n_W) for contact in contacts])
-        distance, face_normal_W = nearest_face(locations, grid.xs, grid.ys, grid.thetas, self.sdf)
+        patches = [self.contact_patch(aspect, contact) for aspect, contact in contacts]
+        normals = np.stack([contact.n_W / np.linalg.norm(contact.n_W) for _, contact in contacts])
+        distance, face_normal_W = nearest_surface(patches, grid.xs, grid.ys, grid.thetas, self.sdf, active)
         cos_angle = np.clip(np.einsum("ijkcd,cd->ijkc", face_normal_W, normals), -1.0, 1.0)
         angle = np.arccos(cos_angle)
-        is_tip = np.array([contact.kind == "fingertip_ft" for contact in contacts])
+        is_tip = np.array([contact.kind == "fingertip_ft" for _, contact in contacts])
         sigma_l = np.where(is_tip, c.fingertip_sigma_location, c.pad_sigma_location)
         sigma_n = np.where(is_tip, c.fingertip_sigma_normal, c.pad_sigma_normal)
         return (-0.5 * (distance / sigma_l) ** 2 - 0.5 * (angle / sigma_n) ** 2).sum(axis=-1)
@@ -185,7 +221,7 @@ class ObservationModel:
         """
         validate(observation)
         active = np.ones(grid.shape, dtype=bool) if active is None else active.copy()
-        total = self.contact_log_likelihood([c for _, c in unique_contacts(observation)], grid)
+        total = self.contact_log_likelihood(unique_contacts(observation), grid, active)
         floor = 0.5 * self.config.depth_cap_sigmas ** 2
         aspects = list(observation.aspects)
         for index, aspect in enumerate(aspects):

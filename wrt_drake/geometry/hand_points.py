@@ -304,3 +304,41 @@ def _densify(sample, K: int, max_step: float) -> np.ndarray:
     else:
         raise RuntimeError("swept_points: path refinement did not converge")
     return voxel_dedup(P.reshape(-1, 3), max_step)
+
+
+# ----------------------------------------------------------------------------------------------
+# Sensing surfaces of the binary pads.
+
+#: Spacing (m) of the samples of a pad's sensing surface (:func:`pad_surface_points`).
+PAD_SURFACE_SPACING_M = 0.006
+
+
+@lru_cache(maxsize=32)
+def _pad_surface_points(sensor_name: str, spacing: float) -> np.ndarray:
+    sensor = B.sensor_by_name(sensor_name)
+    if sensor.kind != "pad":
+        raise ValueError(f"{sensor_name!r} is a {sensor.kind} sensor, not a pad")
+    (prim,) = [p for p in B.HAND_PRIMITIVES if p.body == sensor.body and p.name == sensor.geometry[0]]
+    pts = primitive_surface_points(prim, spacing)
+    pts = pts[np.abs((pts - sensor.p_BC) @ sensor.n_B) < 1e-9]
+    pts.setflags(write=False)
+    return pts
+
+
+def pad_surface_points(sensor_name: str, spacing: float = PAD_SURFACE_SPACING_M) -> np.ndarray:
+    """points_B (n, 3): samples of a pad's sensing surface in its link frame B, about ``spacing`` apart.
+
+    The sensing surface is the face of the pad's collision primitive that contains the sensor's reported
+    centre ``p_BC`` and faces along its normal ``n_B``: ``{p in face : (p - p_BC) . n_B = 0}`` (the outer
+    face of a finger pad, the top disc of the palm pad). A pad says "contact somewhere on me", so this is
+    where the object's surface must be when it is on. Read-only, memoised."""
+    return _pad_surface_points(str(sensor_name), float(spacing))
+
+
+def pad_surface_points_W(sensor_name: str, X_WH: np.ndarray, hand_q: np.ndarray,
+                         spacing: float = PAD_SURFACE_SPACING_M) -> np.ndarray:
+    """p_W (n, 3) = X_WH X_HB(q) p_B for the samples p_B of :func:`pad_surface_points`, at hand pose X_WH
+    (4, 4) and joint angles hand_q (8,)."""
+    sensor = B.sensor_by_name(sensor_name)
+    X_WB = np.asarray(X_WH, dtype=float) @ hand_link_poses(hand_q)[sensor.body][0]
+    return pad_surface_points(sensor_name, spacing) @ X_WB[:3, :3].T + X_WB[:3, 3]

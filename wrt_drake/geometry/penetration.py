@@ -31,7 +31,9 @@ never changes the result (the maximum is exact):
   lower bound >= cap; values below cap are exact).
 
 :func:`nearest_face` gives, per pose and contact location p_W, the unsigned distance |phi_O(p_O)| to the
-surface and the outward normal of the nearest face in W: n_W = Rz(theta) n_O(p_O).
+surface and the outward normal of the nearest face in W: n_W = Rz(theta) n_O(p_O); :func:`nearest_surface`
+the same for a contact patch (a binary pad's sensing surface): the distance |min_p phi_O(p_O)| by which the
+object's surface misses (or crosses) the patch, and the normal at that point.
 """
 
 from __future__ import annotations
@@ -372,33 +374,66 @@ def max_penetration_reference(points_W: np.ndarray, xs: np.ndarray, ys: np.ndarr
 
 
 @nb.njit(cache=True, parallel=True)
-def _nearest_face_kernel(points, xs, ys, thetas, values, ox, oy, oz, h, dist, normal):
+def _nearest_surface_kernel(points, starts, xs, ys, thetas, values, ox, oy, oz, h, mask, use_mask, dist, normal):
     nt = thetas.shape[0]
     for k in nb.prange(nt):
         c = math.cos(thetas[k])
         s = math.sin(thetas[k])
         for i in range(xs.shape[0]):
             for j in range(ys.shape[0]):
-                for q in range(points.shape[0]):
-                    ux = points[q, 0] - xs[i]
-                    uy = points[q, 1] - ys[j]
-                    d, nx, ny, nz = sample_distance_normal(values, ox, oy, oz, h, c * ux + s * uy,
-                                                           -s * ux + c * uy, points[q, 2])
-                    dist[i, j, k, q] = abs(d)
-                    normal[i, j, k, q, 0] = c * nx - s * ny
-                    normal[i, j, k, q, 1] = s * nx + c * ny
-                    normal[i, j, k, q, 2] = nz
+                if use_mask and not mask[i, j, k]:
+                    continue
+                for q in range(starts.shape[0] - 1):
+                    best, bx, by, bz = math.inf, 0.0, 0.0, 0.0
+                    for p in range(starts[q], starts[q + 1]):
+                        ux = points[p, 0] - xs[i]
+                        uy = points[p, 1] - ys[j]
+                        d, nx, ny, nz = sample_distance_normal(values, ox, oy, oz, h, c * ux + s * uy,
+                                                               -s * ux + c * uy, points[p, 2])
+                        if d < best:
+                            best, bx, by, bz = d, nx, ny, nz
+                    dist[i, j, k, q] = abs(best)
+                    normal[i, j, k, q, 0] = c * bx - s * by
+                    normal[i, j, k, q, 1] = s * bx + c * by
+                    normal[i, j, k, q, 2] = bz
     return dist, normal
+
+
+def nearest_surface(patches_W, xs: np.ndarray, ys: np.ndarray, thetas: np.ndarray,
+                    sdf: SignedDistanceGrid, active: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(dist (nx, ny, nt, C), normal_W (nx, ny, nt, C, 3)) for C contact patches, each (K_c, 3) points p_W
+    (a list, or one (C, K, 3) array): at every pose (xs[i], ys[j], thetas[k]), with p_O = R(-theta)
+    (p_W - (x, y, 0)) and p* the patch point of least signed distance,
+
+        dist = |min_p phi_O(p_O)| = |phi_O(p*_O)|,   normal_W = Rz(theta) n_O(p*_O),
+
+    n_O the unit outward normal of the face nearest p*. ``dist`` is 0 exactly when the object's surface
+    reaches the patch without crossing it; a one-point patch gives the distance from that point. With
+    ``active`` (nx, ny, nt) bool, cells where it is False are skipped (dist +inf, normal 0)."""
+    patches = [np.asarray(p, dtype=np.float64).reshape(-1, 3) for p in patches_W]
+    if any(len(p) == 0 for p in patches):
+        raise ValueError("every contact patch needs at least one point")
+    pts = np.ascontiguousarray(np.concatenate(patches) if patches else np.zeros((0, 3)))
+    starts = np.concatenate([[0], np.cumsum([len(p) for p in patches])]).astype(np.int64)
+    xs, ys, thetas = (np.ascontiguousarray(a, dtype=np.float64).ravel() for a in (xs, ys, thetas))
+    shape = (len(xs), len(ys), len(thetas), len(patches))
+    if active is None:
+        mask, use_mask = np.ones((1, 1, 1), dtype=np.bool_), False
+    else:
+        mask, use_mask = np.ascontiguousarray(active, dtype=np.bool_), True
+        if mask.shape != shape[:3]:
+            raise ValueError(f"active has shape {mask.shape}, expected {shape[:3]}")
+    o = sdf.origin
+    return _nearest_surface_kernel(pts, starts, xs, ys, thetas, sdf.values, float(o[0]), float(o[1]),
+                                   float(o[2]), float(sdf.spacing), mask, use_mask, np.full(shape, np.inf),
+                                   np.zeros(shape + (3,)))
 
 
 def nearest_face(points_W_per_contact: np.ndarray, xs: np.ndarray, ys: np.ndarray, thetas: np.ndarray,
                  sdf: SignedDistanceGrid) -> tuple[np.ndarray, np.ndarray]:
     """(dist (nx, ny, nt, C), normal_W (nx, ny, nt, C, 3)) for contact locations p_W (C, 3):
     dist = |phi_O(p_O)| and normal_W = Rz(theta) n_O(p_O), p_O = R(-theta) (p_W - (x, y, 0)), at every
-    pose (xs[i], ys[j], thetas[k]); n_O is the unit outward normal of the nearest face."""
-    pts = np.ascontiguousarray(np.asarray(points_W_per_contact, dtype=np.float64).reshape(-1, 3))
-    xs, ys, thetas = (np.ascontiguousarray(a, dtype=np.float64).ravel() for a in (xs, ys, thetas))
-    shape = (len(xs), len(ys), len(thetas), len(pts))
-    o = sdf.origin
-    return _nearest_face_kernel(pts, xs, ys, thetas, sdf.values, float(o[0]), float(o[1]), float(o[2]),
-                                float(sdf.spacing), np.empty(shape), np.empty(shape + (3,)))
+    pose (xs[i], ys[j], thetas[k]); n_O is the unit outward normal of the nearest face
+    (:func:`nearest_surface` with one-point patches)."""
+    pts = np.asarray(points_W_per_contact, dtype=np.float64).reshape(-1, 1, 3)
+    return nearest_surface(list(pts), xs, ys, thetas, sdf)

@@ -22,7 +22,9 @@ class Contact:
     """One sensed contact.
 
     ``kind`` is ``"fingertip_ft"`` (a 6-axis force/torque sensor: the location and normal are estimated
-    from the wrench) or ``"pad"`` (a binary pad: modelled at the pad centre with the pad's normal).
+    from the wrench) or ``"pad"`` (a binary pad: reported at the pad centre with the pad's normal; the
+    observation model measures it from the pad's whole sensing surface, see
+    :mod:`wrt_drake.belief.observation_model`).
     ``p_W`` is the contact location in world, ``n_W`` the unit contact normal pointing out of the object
     (into the hand), ``force`` the magnitude in newtons (NaN where the sensor cannot measure it), ``time``
     when it was read (s; NaN if unknown).
