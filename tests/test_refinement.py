@@ -9,6 +9,7 @@ from wrt_drake.scenario import BeliefConfig
 
 FINE = GridRefinement(half_extent=tuple(3 * np.asarray(LOW_UNCERTAINTY)))
 HIGH = initial_belief((0.0, 0.0, 0.0), HIGH_UNCERTAINTY).grid
+LOW = initial_belief((0.0, 0.0, 0.0), LOW_UNCERTAINTY).grid
 
 
 def concentrated(grid: PoseGrid, around, sigma, rng=None) -> Belief:
@@ -105,8 +106,24 @@ def test_a_belief_is_coarsened_onto_its_home_grid_before_a_turn_mass_in_the_cont
 
 def test_the_scenario_names_the_refinement_or_turns_it_off():
     on = BeliefConfig(uncertainty="high").refinement()
-    assert on.half_extent == pytest.approx((0.03, 0.03, np.deg2rad(9.0)))
+    # the low level's cells (its grid's spacing), over +-3 cm and 49 theta cells
+    assert on.half_extent == pytest.approx((0.03, 0.03, np.deg2rad(9.0) * 49 / 25))
+    assert on.shape == (31, 31, 49)
+    assert np.allclose(on.window((0.0, 0.0, 0.0)).spacing, LOW.spacing)
     assert BeliefConfig(uncertainty="high", refined_grid="off").refinement() is None
+    # the low level itself is never refined (its cells are already the fine ones)
+    assert not BeliefConfig(uncertainty="low").refinement().finer_than(LOW)
+
+
+def test_a_belief_spread_over_three_theta_cells_of_the_high_grid_fits_the_window():
+    """sigma_theta 4 deg on 7.2 deg cells: a fifth of the mass is in the MAP cell's theta neighbours, which
+    a +-9 deg window covers by 5.4 / 7.2 only; the scenario's window (+-17.6 deg) holds them whole."""
+    belief = concentrated(HIGH, (0.0, 0.0, 0.0), (0.004, 0.004, np.deg2rad(4.0)))
+    window = BeliefConfig(uncertainty="high").refinement()
+    assert window.window_mass(belief, belief.map_pose()) >= 0.99
+    assert FINE.window_mass(belief, belief.map_pose()) < 0.99
+    refined, how = window.apply(belief)
+    assert how is not None and how.kind == "refined" and refined.grid.shape == (31, 31, 49)
 
 
 def test_the_estimator_refines_once_probes_have_concentrated_the_belief():

@@ -121,9 +121,12 @@ class BeliefConfig:
     capped at the full circle, where it wraps).
 
     ``refined_grid``: the adaptive grid (:mod:`wrt_drake.belief.refinement`). ``low`` (default): once 99 % of
-    the belief fits in the low level's grid about its MAP pose (+-3 cm, +-3 cm, +-9 deg; cells 2 mm, 2 mm,
-    0.72 deg), it moves there, and that window follows the MAP pose; ``off``: the belief stays on its
-    initial grid, as in the paper.
+    the belief fits in a window about its MAP pose with the low level's cells (2 mm, 2 mm, 0.72 deg), it
+    moves there, and that window follows the MAP pose; ``off``: the belief stays on its initial grid, as in
+    the paper. The window is the low level's grid in x and y (+-3 cm, 31 cells) and twice as long in theta
+    (+-17.6 deg, 49 cells): the high level's theta cells are 7.2 deg wide, so a +-9 deg window held little
+    more than the MAP pose's own cell, and its neighbours' mass (any spread above ~3 deg) kept the belief
+    from ever refining.
     """
 
     uncertainty: str = field(default="low", metadata={"choices": tuple(UNCERTAINTY_LEVELS)})
@@ -141,12 +144,17 @@ class BeliefConfig:
         return None if self.refined_grid == "off" else self.sigma(self.refined_grid)
 
     def refinement(self):
-        """The :class:`~wrt_drake.belief.refinement.GridRefinement` of ``refined_grid`` (None for ``off``):
-        the grid ``num_sigma`` standard deviations of that level each way, with this belief's ``shape``."""
+        """The :class:`~wrt_drake.belief.refinement.GridRefinement` of ``refined_grid`` (None for ``off``): the
+        grid ``num_sigma`` standard deviations of that level each way with this belief's ``shape``, its theta
+        axis extended to ``2 n - 1`` cells of the same size (an odd count keeps a cell centred on the MAP)."""
         sigma = self.refined_sigma()
         if sigma is None:
             return None
-        return GridRefinement(half_extent=tuple(float(self.num_sigma * v) for v in sigma), shape=tuple(self.shape))
+        nx, ny, nt = self.shape
+        half = [self.num_sigma * v for v in sigma]
+        wide = 2 * nt - 1
+        half[2] *= wide / nt
+        return GridRefinement(half_extent=tuple(float(v) for v in half), shape=(int(nx), int(ny), int(wide)))
 
 
 @dataclass
