@@ -245,7 +245,7 @@ def test_figures_plot_the_success_tradeoff_and_timing_tables_of_the_records(tmp_
     run_campaign(campaign, out, executor=LocalPool(2), trial_fn=functools.partial(stand_in_trial, success_rate=0.6))
     made = make_figures(out)
     names = sorted(p.name for p in made["files"])
-    assert names == ["risk_calibration.png", "selection_time.png", "success_high.png", "success_low.png",
+    assert names == ["bumps.png", "risk_calibration.png", "selection_time.png", "success_high.png", "success_low.png",
                      "tradeoff_box_high.png", "tradeoff_box_low.png", "tradeoff_power_drill_high.png",
                      "tradeoff_power_drill_low.png"]
     from matplotlib.image import imread
@@ -304,6 +304,35 @@ def test_the_risk_calibration_bins_final_grasps_by_predicted_risk_and_counts_fai
     assert (low["grasps"], low["failures"], mid["grasps"], mid["failures"]) == (10, 1, 4, 3)
     assert low["mean_risk"] == pytest.approx((9 * 0.02 + 0.03) / 10) and mid["failure_rate"] == 0.75
     assert (low["lower"], low["upper"]) == pytest.approx(_exact_interval(1, 10), abs=1e-9)
+
+
+def test_the_bump_table_counts_probes_that_moved_the_object_and_the_spread_of_the_rest():
+    from wrt_drake.experiments.stats import bump_table
+
+    def step(before, after, kind="info", final=False):
+        return {"kind": kind, "final": final, "true_pose_before": before, "true_pose_after": after}
+
+    still = [0.1, 0.2, 0.3]
+    box = {"object": "box", "steps": [
+        step(still, [0.1 + 0.001, 0.2, 0.3]),                      # 1 mm in x: stays
+        step(still, [0.1, 0.2 - 0.002, 0.3]),                      # 2 mm in y: stays
+        step(still, [0.1, 0.2, 0.3 + 0.04]),                       # 0.04 rad = 4 mm of d_p: stays
+        step(still, [0.1 + 0.006, 0.2 + 0.008, 0.3]),              # 10 mm: bumped
+        step(still, [0.5, 0.5, 1.0], kind="reorient"),             # re-orientations move it on purpose
+        step(still, [0.3, 0.2, 0.3], kind="goal", final=True)]}    # the final grasp lifts it
+    wrapped = {"object": "cup", "steps": [step([0, 0, np.pi - 0.01], [0, 0, -np.pi + 0.01], kind="goal")]}
+    rows = {r["object"]: r for r in bump_table([box, wrapped, {"object": "can", "steps": []}])}
+    assert set(rows) == {"box", "cup", "all"}
+    b = rows["box"]
+    assert (b["probes"], b["moved"], b["moved_fraction"]) == (4, 1, 0.25)
+    assert b["moved_mean_d_p_m"] == pytest.approx(0.010)
+    assert b["stay_rms_x_m"] == pytest.approx(np.sqrt(0.001 ** 2 / 3))
+    assert b["stay_rms_y_m"] == pytest.approx(np.sqrt(0.002 ** 2 / 3))
+    assert b["stay_rms_theta_rad"] == pytest.approx(np.sqrt(0.04 ** 2 / 3))
+    assert (b["lower"], b["upper"]) == pytest.approx(_exact_interval(1, 4), abs=1e-9)
+    # theta wraps: -pi + 0.01 after pi - 0.01 is a 0.02 rad turn, not 2 pi
+    assert rows["cup"]["moved"] == 0 and rows["cup"]["stay_rms_theta_rad"] == pytest.approx(0.02)
+    assert (rows["all"]["probes"], rows["all"]["moved"]) == (5, 1)
 
 
 # ---- real episodes through the command line ---------------------------------------------------------------

@@ -5,6 +5,9 @@
 - ``tradeoff_<object>_<level>.png`` (Fig. 6): average number of actions against actual success, one line
   per strategy through its target successes;
 - ``selection_time.png``: time to choose the first action against search depth (log scale);
+- ``risk_calibration.png``: observed failure rate of the final grasps against their predicted risk;
+- ``bumps.png``: how often and how far the probes really moved each object, against the transition
+  model's ``p_bump`` and ``sigma_stay`` (from the true poses every step records);
 - ``summary.json``: the tables plotted (see :mod:`wrt_drake.experiments.stats`), with the interval method.
 """
 
@@ -17,8 +20,10 @@ import numpy as np
 
 from wrt_drake.cache import atomic_write_text
 from wrt_drake.experiments.results import read_results, results_path
-from wrt_drake.experiments.stats import (CONFIDENCE, INTERVAL_METHOD, risk_calibration_table, selection_time_table,
-                                         strategy_sort_key, success_table, tradeoff_cells, tradeoff_table)
+from wrt_drake.belief.transition import POSE_METRIC_M_PER_RAD, BumpModel
+from wrt_drake.experiments.stats import (CONFIDENCE, INTERVAL_METHOD, bump_table, risk_calibration_table,
+                                         selection_time_table, strategy_sort_key, success_table, tradeoff_cells,
+                                         tradeoff_table)
 
 _LEVEL_TEXT = {"low": "low uncertainty (1 cm, 1 cm, 3 deg)", "high": "high uncertainty (5 cm, 5 cm, 30 deg)",
                "none": "known pose"}
@@ -167,6 +172,46 @@ def risk_calibration_chart(rows: list[dict], path: Path) -> Path:
     return path
 
 
+def bump_chart(rows: list[dict], path: Path, model: BumpModel = BumpModel()) -> Path:
+    """Left: the fraction of probes that moved each object by more than the threshold (90 % intervals), with
+    the model's ``p_bump``; right: the root-mean-square motion of the other probes per axis (x, y in mm,
+    theta as ``d_p`` mm), with the model's ``sigma_stay``."""
+    fig = _figure(10.0, 0.35 * max(len(rows), 6) + 1.6)
+    left, right = fig.subplots(1, 2, sharey=True)
+    names = [r["object"] for r in rows]
+    y = np.arange(len(rows))[::-1]
+    if rows:
+        rate = np.array([r["moved_fraction"] for r in rows])
+        err = [rate - np.array([r["lower"] for r in rows]), np.array([r["upper"] for r in rows]) - rate]
+        left.barh(y, rate, xerr=err, capsize=3, color="tab:orange", alpha=0.8)
+        for yi, r in zip(y, rows):
+            left.annotate(f"{r['moved']}/{r['probes']}", (min(r["upper"], 0.93), yi), xytext=(4, 0),
+                          textcoords="offset points", va="center", fontsize=7)
+        left.axvline(model.p_bump, color="k", linestyle="--", linewidth=1, label=f"model p_bump = {model.p_bump}")
+        width = 0.25
+        axes = (("stay_rms_x_m", "x", 1.0), ("stay_rms_y_m", "y", 1.0),
+                ("stay_rms_theta_rad", "theta (as d_p)", POSE_METRIC_M_PER_RAD))
+        for k, (key, label, scale) in enumerate(axes):
+            right.barh(y + (1 - k) * width, [1e3 * scale * r[key] for r in rows], height=width, label=label)
+        right.axvline(1e3 * model.sigma_stay, color="k", linestyle="--", linewidth=1,
+                      label=f"model sigma_stay = {1e3 * model.sigma_stay:g} mm")
+        left.legend(fontsize=7, loc="lower right")
+        right.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+    else:
+        left.text(0.5, 0.5, "no probe with true poses recorded", transform=left.transAxes, ha="center")
+    left.set_yticks(y, names)
+    left.set_xlim(0, 1)
+    threshold = rows[0]["threshold_m"] if rows else 0.005
+    left.set_xlabel(f"fraction of probes moving the object > {1e3 * threshold:g} mm (d_p)")
+    right.set_xlabel("RMS motion of the other probes (mm)")
+    left.grid(axis="x", alpha=0.3)
+    right.grid(axis="x", alpha=0.3)
+    fig.suptitle("Do the probes bump the objects? (true poses before and after each goal / information probe)")
+    fig.supxlabel(f"d_p: the paper's pose metric (1 cm ~ 0.1 rad); {_INTERVAL_TEXT}.", fontsize=7)
+    fig.savefig(path)
+    return path
+
+
 def make_figures(out_dir, figures_dir=None, log=None) -> dict:
     """Draw every figure the records of ``out_dir/results.jsonl`` allow into ``figures_dir`` (default
     ``out_dir/figures``). Returns ``{"files": [paths], "tables": {...}, "problems": [...]}``."""
@@ -192,7 +237,10 @@ def make_figures(out_dir, figures_dir=None, log=None) -> dict:
     files.append(selection_time_chart(timing, folder / "selection_time.png"))
     calibration = risk_calibration_table(records)
     files.append(risk_calibration_chart(calibration, folder / "risk_calibration.png"))
+    bumps = bump_table(records)
+    files.append(bump_chart(bumps, folder / "bumps.png"))
     tables = {"interval": f"{int(CONFIDENCE * 100)}% two-sided {INTERVAL_METHOD}", "success": success,
-              "tradeoff": tradeoffs, "selection_time": timing, "risk_calibration": calibration}
+              "tradeoff": tradeoffs, "selection_time": timing, "risk_calibration": calibration,
+              "bumps": bumps}
     atomic_write_text(folder / "summary.json", json.dumps(tables, indent=2, allow_nan=True) + "\n")
     return {"files": files, "tables": tables, "problems": read.problems(), "folder": folder}

@@ -11,6 +11,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.stats import beta
 
+from wrt_drake.belief.transition import POSE_METRIC_M_PER_RAD
+
 INTERVAL_METHOD = "Clopper-Pearson (exact binomial)"
 CONFIDENCE = 0.90
 _POLICY_ORDER = {"open-loop": 0, "rrg-goal": 1, "rrg-info": 2, "rrg-info-entropy": 3}
@@ -153,4 +155,51 @@ def risk_calibration_table(records, bins=RISK_BINS) -> list[dict]:
             rows.append({"uncertainty": level, "risk_lo": float(edges[b]), "risk_hi": float(edges[b + 1]),
                          "grasps": n, "failures": k, "failure_rate": k / n, "lower": lower, "upper": upper,
                          "mean_risk": float(risks[chosen].mean())})
+    return rows
+
+
+#: A probe moved the object ("bumped" it) when ``d_p`` between its true poses before and after exceeds this (m).
+BUMP_THRESHOLD_M = 0.005
+
+
+def _motion(step) -> np.ndarray:
+    """(dx m, dy m, dtheta rad, d_p m) of the object over one step, from its recorded true poses."""
+    before = np.asarray(step["true_pose_before"], dtype=float)
+    after = np.asarray(step["true_pose_after"], dtype=float)
+    d = after - before
+    d[2] = (d[2] + np.pi) % (2 * np.pi) - np.pi
+    return np.append(d, np.sqrt(d[0] ** 2 + d[1] ** 2 + (POSE_METRIC_M_PER_RAD * d[2]) ** 2))
+
+
+def bump_table(records, threshold_m: float = BUMP_THRESHOLD_M) -> list[dict]:
+    """The transition model's evidence (section IV-B): how the object really moved in the probes (the
+    non-final goal and information WRTs; re-orientations move it on purpose and final grasps lift it), from
+    each step's true poses before and after (simulation only). Per object, and over all (``object`` "all"):
+    the probes, those that moved the object by more than ``threshold_m`` of ``d_p`` (the paper's pose metric,
+    1 cm ~ 0.1 rad) with the fraction's 90 % Clopper-Pearson interval (compare ``p_bump``), the mean ``d_p``
+    of those, and the root-mean-square motion of the rest in x, y (m), theta (rad) and ``d_p`` (compare
+    ``sigma_stay``, which blurs each axis by that much)."""
+    motions: dict[str, list] = {}
+    for r in records:
+        for step in r.get("steps") or []:
+            if step.get("final") or step.get("kind") == "reorient" or "true_pose_before" not in step:
+                continue
+            motion = _motion(step)
+            if np.all(np.isfinite(motion)):
+                motions.setdefault(r["object"], []).append(motion)
+    rows = []
+    groups = [(name, np.array(m)) for name, m in sorted(motions.items())]
+    if len(groups) > 1:
+        groups.append(("all", np.vstack([m for _, m in groups])))
+    for name, m in groups:
+        moved = m[:, 3] > threshold_m
+        k, n = int(moved.sum()), len(m)
+        lower, upper = clopper_pearson(k, n)
+        stay = m[~moved]
+        rms = np.sqrt((stay ** 2).mean(axis=0)) if len(stay) else np.full(4, np.nan)
+        rows.append({"object": name, "probes": n, "moved": k, "moved_fraction": k / n, "lower": lower,
+                     "upper": upper, "threshold_m": threshold_m,
+                     "moved_mean_d_p_m": float(m[moved, 3].mean()) if k else float("nan"),
+                     "stay_rms_x_m": float(rms[0]), "stay_rms_y_m": float(rms[1]),
+                     "stay_rms_theta_rad": float(rms[2]), "stay_rms_d_p_m": float(rms[3])})
     return rows
