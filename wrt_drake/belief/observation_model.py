@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from wrt_drake.belief.grid import PoseGrid
-from wrt_drake.geometry.hand_points import HAND_REACH_M, finger_links, pad_surface_points_W
+from wrt_drake.geometry.hand_points import HAND_REACH_M, PAD_SURFACE_SPACING_M, finger_links, pad_surface_points_W
 from wrt_drake.geometry.swept_volume import region_swept_points
 from wrt_drake.geometry.penetration import max_penetration, nearest_surface
 from wrt_drake.geometry.sdf import SignedDistanceGrid
@@ -60,11 +60,13 @@ class InvalidObservation(ValueError):
 class ObservationModelConfig:
     """Sigmas of the observation model (SI units) and how the swept path is sampled.
 
-    ``sigma_path``: ``sigma_p`` of ``P_f``; ``depth_cap_sigmas``: ``d_max / sigma_p``; ``floor_arm_m`` / ``floor_finger_rad``: the final segment dropped from
-    a path that ended on a contact (``floor(psi)``); ``sweep_step_m``: the largest gap between consecutive
-    samples of any hand point along the swept path (thin features are never jumped over);
-    ``pad_location``: where a pad contact is measured from, ``"surface"`` (its sensing surface, sampled
-    ``pad_spacing_m`` apart) or ``"centre"`` (the paper's: the reported pad centre).
+    ``sigma_path``: ``sigma_p`` of ``P_f``; ``depth_cap_sigmas``: ``d_max / sigma_p``; ``floor_arm_m`` /
+    ``floor_finger_rad``: the final segment dropped from a path that ended on a contact (``floor(psi)``);
+    ``sweep_step_m``: the largest gap between consecutive samples of any hand point along the swept path
+    (thin features are never jumped over); ``pad_location``: where a pad contact is measured from,
+    ``"surface"`` (its sensing surface, sampled ``pad_spacing_m`` apart) or ``"centre"`` (the paper's: the
+    reported pad centre); ``pad_sigma_location``: the pads' ``sigma_l`` (4 mm for the surface, the paper's
+    1 cm for the centre).
     """
 
     sigma_path: float = 0.005
@@ -77,7 +79,7 @@ class ObservationModelConfig:
     sweep_step_m: float = 0.004
     depth_cap_sigmas: float = 4.0
     pad_location: str = "surface"
-    pad_spacing_m: float = 0.008
+    pad_spacing_m: float = PAD_SURFACE_SPACING_M
 
     def __post_init__(self):
         if self.pad_location not in PAD_LOCATIONS:

@@ -310,7 +310,7 @@ def _densify(sample, K: int, max_step: float) -> np.ndarray:
 # Sensing surfaces of the binary pads.
 
 #: Spacing (m) of the samples of a pad's sensing surface (:func:`pad_surface_points`).
-PAD_SURFACE_SPACING_M = 0.006
+PAD_SURFACE_SPACING_M = 0.008
 
 
 @lru_cache(maxsize=32)
