@@ -27,7 +27,7 @@ from wrt_drake.experiments.executors import LocalPool
 from wrt_drake.experiments.figures import make_figures
 from wrt_drake.experiments.results import (ResultsError, append_record, read_results, results_path)
 from wrt_drake.experiments.runner import run_campaign
-from wrt_drake.experiments.stand_in import attempt_stem, stand_in_trial
+from wrt_drake.experiments.stand_in import attempt_stem, stand_in_trial, worker_threads
 from wrt_drake.experiments.stats import clopper_pearson
 from wrt_drake.experiments.trial import build_scenario, run_trial
 
@@ -210,6 +210,19 @@ def test_a_worker_that_dies_mid_trial_loses_nothing_and_its_trial_is_rerun(tmp_p
     assert sorted(_ids_in_file(results_path(out))) == sorted(t.trial_id for t in SMALL.expand())
     for victim in victims:
         assert _attempts(attempts, victim) == 2
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_pool_workers_share_the_cores_among_numba_threads(workers):
+    trials = [t.to_dict() for t in SMALL.expand()[:4]]
+    reports = list(LocalPool(workers).run(trials, worker_threads))
+    assert sorted(r["trial_id"] for r in reports) == sorted(t["trial_id"] for t in trials)
+    assert len({r["pid"] for r in reports}) <= workers
+    import numba
+
+    share = min(max(1, os.cpu_count() // workers), numba.config.NUMBA_NUM_THREADS)
+    # Each worker's parallel loops get its share of the cores (never fewer than one thread), not all of them.
+    assert all(r["numba_threads"] == share for r in reports)
 
 
 def test_an_exception_inside_a_trial_is_recorded_as_an_error(tmp_path):

@@ -35,9 +35,16 @@ MAX_ATTEMPTS = 3
 TRIALS_PER_WORKER = 25
 
 
-def _ignore_sigint():
-    """Pool workers leave Ctrl-C to the main process, which stops them itself (no tracebacks from workers)."""
+def _start_worker(numba_threads: int):
+    """A pool worker's set-up: it leaves Ctrl-C to the main process, which stops the workers itself (no
+    tracebacks from workers), and runs numba's parallel loops on ``numba_threads`` threads, its share of the
+    cores: ``workers`` processes each with a thread per core would oversubscribe the machine (measured on 2
+    cores, two concurrent RRG-Info episodes: 3.6 s -> 2.8 s each with one numba thread per worker). The loops
+    write disjoint outputs, so the thread count does not change any result."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    import numba
+
+    numba.set_num_threads(max(1, min(numba_threads, numba.config.NUMBA_NUM_THREADS)))
 
 
 class LocalPool:
@@ -58,8 +65,8 @@ class LocalPool:
         context = multiprocessing.get_context("spawn")
         while pending:
             recycle = {"max_tasks_per_child": TRIALS_PER_WORKER} if sys.version_info >= (3, 11) else {}
-            pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=context, initializer=_ignore_sigint,
-                                       **recycle)
+            pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=context, initializer=_start_worker,
+                                       initargs=(max(1, (os.cpu_count() or 1) // self.workers),), **recycle)
             in_flight: dict = {}
             finished = False   # all of this pool's trials yielded: shut it down gently
             try:
@@ -121,6 +128,8 @@ class DaskCluster:
 
     Every worker must be able to import this package (the same environment) and should run one thread
     (``dask worker ADDRESS --nthreads 1 --nworkers N``): an episode holds the interpreter for its whole run.
+    With several workers per machine, start them with ``NUMBA_NUM_THREADS`` = cores / workers (as the local
+    pool does for its own workers) so that numba's parallel loops do not oversubscribe the cores.
     The scheduler reruns the tasks of a worker that dies; after ``max_attempts`` such deaths a trial is
     recorded as an error (Dask's ``KilledWorker``, governed by ``distributed.scheduler.allowed-failures``).
     """

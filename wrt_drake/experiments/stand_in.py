@@ -52,3 +52,11 @@ def stand_in_trial(trial, duration_s: float = 0.0, success_rate: float = 0.7, at
                    "reason": "stand-in", "selection_time_s": 1e-3 * (trial.depth or 0.5)}],
         "grasp_error": None, "in_goal_region": success, "lifted": success, "notes": ["stand-in trial"]}
     return finish(record, start)
+
+
+def worker_threads(trial) -> dict:
+    """``{"trial_id", "pid", "numba_threads"}`` of the worker that ran ``trial``: what the executors' tests
+    check a pool worker's set-up with."""
+    import numba
+
+    return {"trial_id": as_trial(trial).trial_id, "pid": os.getpid(), "numba_threads": numba.get_num_threads()}
