@@ -44,7 +44,8 @@ import numba as nb
 import numpy as np
 
 from wrt_drake.geometry.point_tree import build_point_tree
-from wrt_drake.geometry.sdf import SignedDistanceGrid, sample_distance, sample_distance_normal
+from wrt_drake.geometry.sdf import (SignedDistanceGrid, sample_distance, sample_distance_clamped,
+                                    sample_distance_normal)
 
 # |d phi / d x_a| <= 1 for the trilinear interpolant of 1-Lipschitz samples, so |grad phi| <= sqrt 3
 # (slack for float32 node values).
@@ -384,14 +385,19 @@ def _nearest_surface_kernel(points, starts, xs, ys, thetas, values, ox, oy, oz, 
                 if use_mask and not mask[i, j, k]:
                     continue
                 for q in range(starts.shape[0] - 1):
-                    best, bx, by, bz = math.inf, 0.0, 0.0, 0.0
+                    # The patch point of least distance first, then the normal there only.
+                    best, at = math.inf, starts[q]
                     for p in range(starts[q], starts[q + 1]):
                         ux = points[p, 0] - xs[i]
                         uy = points[p, 1] - ys[j]
-                        d, nx, ny, nz = sample_distance_normal(values, ox, oy, oz, h, c * ux + s * uy,
-                                                               -s * ux + c * uy, points[p, 2])
+                        d = sample_distance_clamped(values, ox, oy, oz, h, c * ux + s * uy, -s * ux + c * uy,
+                                                    points[p, 2])
                         if d < best:
-                            best, bx, by, bz = d, nx, ny, nz
+                            best, at = d, p
+                    ux = points[at, 0] - xs[i]
+                    uy = points[at, 1] - ys[j]
+                    best, bx, by, bz = sample_distance_normal(values, ox, oy, oz, h, c * ux + s * uy,
+                                                              -s * ux + c * uy, points[at, 2])
                     dist[i, j, k, q] = abs(best)
                     normal[i, j, k, q, 0] = c * bx - s * by
                     normal[i, j, k, q, 1] = s * bx + c * by

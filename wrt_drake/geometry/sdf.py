@@ -122,6 +122,31 @@ def _inside_gradient(values, ox, oy, oz, h, qx, qy, qz):
 
 
 @nb.njit(cache=True)
+def sample_distance_clamped(values, ox, oy, oz, h, qx, qy, qz):
+    """phi(q) exactly as :func:`sample_distance_normal` computes it (the trilinear value at the point c of
+    the box nearest q, plus |q - c|), without the normal: for searches that want the normal only at the
+    point of least distance."""
+    nx, ny, nz = values.shape
+    cx = min(max(qx, ox), ox + (nx - 1) * h)
+    cy = min(max(qy, oy), oy + (ny - 1) * h)
+    cz = min(max(qz, oz), oz + (nz - 1) * h)
+    inv = 1.0 / h
+    i, fx, _ = _locate((cx - ox) * inv, nx)
+    j, fy, _ = _locate((cy - oy) * inv, ny)
+    k, fz, _ = _locate((cz - oz) * inv, nz)
+    c0 = ((values[i, j, k] * (1 - fx) + values[i + 1, j, k] * fx) * (1 - fy)
+          + (values[i, j + 1, k] * (1 - fx) + values[i + 1, j + 1, k] * fx) * fy)
+    c1 = ((values[i, j, k + 1] * (1 - fx) + values[i + 1, j, k + 1] * fx) * (1 - fy)
+          + (values[i, j + 1, k + 1] * (1 - fx) + values[i + 1, j + 1, k + 1] * fx) * fy)
+    d = c0 * (1 - fz) + c1 * fz
+    ex, ey, ez = qx - cx, qy - cy, qz - cz
+    out = math.sqrt(ex * ex + ey * ey + ez * ez)
+    if out == 0.0:
+        return d
+    return d + out
+
+
+@nb.njit(cache=True)
 def sample_distance_normal(values, ox, oy, oz, h, qx, qy, qz):
     """(phi(q), n_O(q)) with n_O the unit outward normal of the nearest face (see the module docstring)."""
     nx, ny, nz = values.shape
