@@ -92,6 +92,29 @@ def test_the_window_follows_a_map_pose_that_wanders_off_its_centre_by_an_exact_s
     assert FINE.apply(centred)[1] is None
 
 
+def test_a_low_level_belief_follows_its_map_pose_on_its_own_grid():
+    """The scenario's window is longer in theta than the low prior grid; a low-level belief that drifts is
+    re-centred with its own grid's shape (the search prepared on that grid indexes it), never coarsened."""
+    from dataclasses import replace
+
+    refinement = replace(BeliefConfig(uncertainty="low").refinement(), home=LOW)
+    assert refinement.shape != LOW.shape and refinement.same_cells(LOW)
+    drifted = concentrated(LOW, (0.022, -0.02, 0.0), (0.003, 0.003, 0.02), np.random.default_rng(3))
+    moved, how = refinement.apply(drifted)
+    assert how is not None and how.kind == "recentred"
+    assert moved.grid.shape == LOW.shape and np.allclose(moved.grid.spacing, LOW.spacing)
+    assert np.allclose(moved.grid.center, drifted.map_pose())
+    # An exact shift: the cells both grids have keep their probabilities (up to normalisation).
+    old = {tuple(np.round(w, 9)): p for w, p in zip(LOW.poses().reshape(-1, 3), drifted.p.ravel())}
+    a, b = np.array([(old[key], p) for w, p in zip(moved.grid.poses().reshape(-1, 3), moved.p.ravel())
+                     if (key := tuple(np.round(w, 9))) in old]).T
+    assert np.allclose(b, a * (b.sum() / a.sum()))
+    assert how.dropped_mass == pytest.approx(1.0 - a.sum() / drifted.p.sum(), abs=1e-9) and how.dropped_mass < 0.01
+    assert refinement.coarsen(moved) is moved
+    # Near its centre it stays where it is.
+    assert refinement.apply(concentrated(LOW, (0.005, 0.0, 0.0), (0.003, 0.003, 0.02)))[1] is None
+
+
 def test_a_belief_is_coarsened_onto_its_home_grid_before_a_turn_mass_in_the_containing_cells():
     from dataclasses import replace
 

@@ -122,8 +122,9 @@ class BeliefConfig:
 
     ``refined_grid``: the adaptive grid (:mod:`wrt_drake.belief.refinement`). ``low`` (default): once 99 % of
     the belief fits in a window about its MAP pose with the low level's cells (2 mm, 2 mm, 0.72 deg), it
-    moves there, and that window follows the MAP pose; ``off``: the belief stays on its initial grid, as in
-    the paper. The window is the low level's grid in x and y (+-3 cm, 31 cells) and twice as long in theta
+    moves there, and that window follows the MAP pose (a belief that starts on those cells, the low level's,
+    keeps its own grid, which follows the MAP pose the same way); ``off``: the belief stays on its initial
+    grid, as in the paper. The window is the low level's grid in x and y (+-3 cm, 31 cells) and twice as long in theta
     (+-17.6 deg, 49 cells): the high level's theta cells are 7.2 deg wide, so a +-9 deg window held little
     more than the MAP pose's own cell, and its neighbours' mass (any spread above ~3 deg) kept the belief
     from ever refining.

@@ -15,9 +15,11 @@ the low-uncertainty grid: +-3 cm, +-3 cm, +-9 deg in 2 mm x 2 mm x 0.72 deg cell
   ``w_hat``, the belief moves onto ``V(w_hat)``, piecewise constant: every fine cell ``w'`` gets the
   probability density of the cell containing its centre, ``b'(w') ∝ b(cell(w_bar'))``. The mass
   ``1 - M(w_hat)`` outside the window is dropped (it is at most ``1 - min_mass``).
-* **Re-centre**: on the fine lattice, when the MAP pose has moved further than ``recentre_fraction`` of a
-  half extent from the window's centre (a bump, say) and ``M(w_hat) >= min_mass``, the window moves to the
-  MAP pose. The windows share the lattice, so this is an exact shift.
+* **Re-centre**: on the fine cells (the window, or a grid of the fine cells' size but another extent, such
+  as the low level's own prior grid), when the MAP pose has moved further than ``recentre_fraction`` of a
+  half extent from the grid's centre (a bump, say) and the grid moved there would hold ``min_mass``, the
+  grid -- same cells, same shape -- moves to the MAP pose. They share the lattice, so this is an exact
+  shift.
 
 * **Coarsen** (before a re-orientation, whose outcomes are tens of degrees apart, too far for the window):
   the belief goes back onto the ``home`` grid (the initial one), each fine cell's mass added to the cell
@@ -74,28 +76,33 @@ class GridRefinement:
 
     def on_lattice(self, grid: PoseGrid) -> bool:
         """Whether ``grid`` has the fine lattice (shape and cell sizes; its centre may be anywhere)."""
-        return tuple(grid.shape) == tuple(self.shape) and bool(
-            np.allclose(grid.spacing, self.window((0.0, 0.0, 0.0)).spacing, rtol=1e-9, atol=0.0))
+        return tuple(grid.shape) == tuple(self.shape) and self.same_cells(grid)
+
+    def same_cells(self, grid: PoseGrid) -> bool:
+        """Whether ``grid``'s cells have the fine lattice's sizes (its shape and centre may differ)."""
+        return bool(np.allclose(grid.spacing, self.window((0.0, 0.0, 0.0)).spacing, rtol=1e-9, atol=0.0))
 
     def finer_than(self, grid: PoseGrid) -> bool:
         """Whether the fine lattice's cells are smaller than ``grid``'s on every axis (else refining would
         coarsen it: the known-pose grid is already finer)."""
         return bool(np.all(self.window((0.0, 0.0, 0.0)).spacing < grid.spacing * (1 - 1e-9)))
 
-    def window_mass(self, belief: Belief, center) -> float:
+    def window_mass(self, belief: Belief, center, half_extent=None) -> float:
         """``M(c) = sum_w b(w) |w ∩ V(c)| / |w|``: per axis the overlap of each cell's interval with the
-        window's, as a fraction of the cell (theta measured from ``c`` and wrapped)."""
-        grid, half = belief.grid, np.asarray(self.half_extent, dtype=float)
+        window's (of ``half_extent``, default the refinement's), as a fraction of the cell (theta measured
+        from ``c`` and wrapped)."""
+        grid = belief.grid
+        half = np.asarray(self.half_extent if half_extent is None else half_extent, dtype=float)
         cell_half = 0.5 * grid.spacing
         offsets = (grid.xs - center[0], grid.ys - center[1], poses.wrap_angle(grid.thetas - center[2]))
         overlap = [np.clip(np.minimum(o + h, H) - np.maximum(o - h, -H), 0.0, None) / (2 * h)
                    for o, h, H in zip(offsets, cell_half, half)]
         return float(np.einsum("ijk,i,j,k->", belief.p, *overlap))
 
-    def resample(self, belief: Belief, center) -> tuple[Belief | None, float]:
-        """The belief moved onto ``V(center)`` piecewise constant (see the module docstring), and the mass
-        dropped; ``(None, 1.0)`` when no fine cell lies in a cell with mass."""
-        fine = self.window(center)
+    def resample(self, belief: Belief, center, target: PoseGrid | None = None) -> tuple[Belief | None, float]:
+        """The belief moved onto ``target`` (default ``V(center)``) piecewise constant (see the module
+        docstring), and the mass dropped; ``(None, 1.0)`` when no target cell lies in a cell with mass."""
+        fine = self.window(center) if target is None else target
         grid = belief.grid
         lower = np.asarray(grid.center) - np.asarray(grid.half_extent)
         ix = np.floor((fine.xs - lower[0]) / grid.spacing[0]).astype(int)
@@ -109,13 +116,14 @@ class GridRefinement:
         p = p * (valid[0][:, None, None] & valid[1][None, :, None] & valid[2][None, None, :])
         if p.sum() <= 0:
             return None, 1.0
-        return Belief(fine, p), max(0.0, 1.0 - self.window_mass(belief, center))
+        return Belief(fine, p), max(0.0, 1.0 - self.window_mass(belief, center, fine.half_extent))
 
     def coarsen(self, belief: Belief) -> Belief:
         """``belief`` moved back onto ``home`` if it is on the fine lattice (else as is): each fine cell's
-        mass goes to the home cell containing its centre; mass off the home grid is dropped."""
+        mass goes to the home cell containing its centre; mass off the home grid is dropped. A home grid of
+        the fine cells' size (the low level's) is never coarsened onto: its beliefs are re-centred instead."""
         home = self.home
-        if home is None or not self.on_lattice(belief.grid) or self.on_lattice(home):
+        if home is None or not self.on_lattice(belief.grid) or not self.finer_than(home):
             return belief
         W = belief.grid.poses().reshape(-1, 3)
         lower = np.asarray(home.center[:2]) - np.asarray(home.half_extent[:2])
@@ -133,19 +141,21 @@ class GridRefinement:
         """Refine or re-centre ``belief`` if it is time to (see the module docstring); else return it as is
         with None."""
         w_hat = belief.map_pose()
-        if self.on_lattice(belief.grid):
-            drift = np.abs([w_hat[0] - belief.grid.center[0], w_hat[1] - belief.grid.center[1],
-                            float(belief.grid.theta_offset(w_hat[2]))])
-            if np.all(drift <= self.recentre_fraction * np.asarray(self.half_extent) + 1e-12):
+        grid = belief.grid
+        if self.same_cells(grid) and not grid.wraps:
+            half = np.asarray(grid.half_extent, dtype=float)
+            drift = np.abs([w_hat[0] - grid.center[0], w_hat[1] - grid.center[1], float(grid.theta_offset(w_hat[2]))])
+            if np.all(drift <= self.recentre_fraction * half + 1e-12):
                 return belief, None
-            kind = "recentred"
-        elif self.finer_than(belief.grid):
-            kind = "refined"
+            kind, target = "recentred", PoseGrid(center=tuple(float(v) for v in w_hat),
+                                                 half_extent=grid.half_extent, shape=grid.shape)
+        elif self.finer_than(grid):
+            kind, target = "refined", self.window(w_hat)
         else:
             return belief, None
-        if self.window_mass(belief, w_hat) < self.min_mass:
+        if self.window_mass(belief, w_hat, target.half_extent) < self.min_mass:
             return belief, None
-        moved, dropped = self.resample(belief, w_hat)
+        moved, dropped = self.resample(belief, w_hat, target)
         if moved is None:
             return belief, None
         return moved, Refined(kind=kind, dropped_mass=dropped)

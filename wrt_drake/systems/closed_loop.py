@@ -110,7 +110,7 @@ def make_procedure(policy: str, spec, target_success: float, depth: int = 2, est
         refined = None
         refinement = estimator.refinement
         if refinement is not None and not refinement.on_lattice(prior.grid) and refinement.finer_than(prior.grid):
-            # the adaptive grid's window; its prior spread for pruning is the window's third (num_sigma = 3)
+            # the adaptive grid's window; its prior spread for pruning is a third of its half extents (num_sigma = 3)
             refined = prepared(refinement.window(prior.grid.center), np.asarray(refinement.half_extent) / 3.0)
         return RrgInfo(search, delta=delta, depth=depth, refined_search=refined)
     raise ValueError(f"unknown policy {policy!r}; choose from {', '.join(POLICIES)}")
