@@ -212,17 +212,17 @@ def test_a_worker_that_dies_mid_trial_loses_nothing_and_its_trial_is_rerun(tmp_p
         assert _attempts(attempts, victim) == 2
 
 
-@pytest.mark.parametrize("workers", [1, 2])
-def test_pool_workers_share_the_cores_among_numba_threads(workers):
-    trials = [t.to_dict() for t in SMALL.expand()[:4]]
-    reports = list(LocalPool(workers).run(trials, worker_threads))
-    assert sorted(r["trial_id"] for r in reports) == sorted(t["trial_id"] for t in trials)
-    assert len({r["pid"] for r in reports}) <= workers
-    import numba
+def test_pool_workers_share_the_cores_among_numba_threads():
+    """One worker per core: each runs numba's parallel loops on one thread (numba's own default is a thread
+    per core, which would run cores x cores threads on the cores)."""
+    from wrt_drake.experiments.executors import available_cores
 
-    share = min(max(1, os.cpu_count() // workers), numba.config.NUMBA_NUM_THREADS)
-    # Each worker's parallel loops get its share of the cores (never fewer than one thread), not all of them.
-    assert all(r["numba_threads"] == share for r in reports)
+    cores = available_cores()
+    trials = [t.to_dict() for t in SMALL.expand()[:2 * cores]]
+    reports = list(LocalPool(cores).run(trials, worker_threads))
+    assert sorted(r["trial_id"] for r in reports) == sorted(t["trial_id"] for t in trials)
+    assert len({r["pid"] for r in reports}) <= cores
+    assert all(r["numba_threads"] == 1 for r in reports)
 
 
 def test_an_exception_inside_a_trial_is_recorded_as_an_error(tmp_path):

@@ -46,13 +46,39 @@ def test_pad_surface_samples_cover_the_sensing_face(sensor):
         assert np.max(np.linalg.norm((points - sensor.p_BC)[:, :2], axis=1)) == pytest.approx(radius, abs=1e-3)
 
 
-def test_pad_surface_points_follow_the_finger():
-    q = np.zeros(8)
-    q[2] = 0.9    # f1's inner joint, in JOINT_NAMES order
-    X_WH = poses.transform(poses.rotation_rpy(0.3, -0.2, 1.1), (0.1, -0.2, 0.3))
-    X_WB = X_WH @ hand_link_poses(q)[B.inner_body(1)][0]
-    expected = pad_surface_points("f1_inner_pad") @ X_WB[:3, :3].T + X_WB[:3, 3]
-    assert np.allclose(pad_surface_points_W("f1_inner_pad", X_WH, q), expected)
+def test_pad_surface_points_lie_on_the_pads_drake_places():
+    """Placed by the hand pose and joint angles, every pad sample lies on that pad's collision face as
+    Drake's SceneGraph poses it: 1 mm out along the pad normal, the pad is 1 mm away, straight back."""
+    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+    from pydrake.systems.framework import DiagramBuilder
+
+    from wrt_drake.robot import drake_helpers as H
+    from wrt_drake.robot.hand_layout import JOINT_NAMES
+
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.0), builder)
+    hand = H.add_bhand(plant)
+    H.weld_hand(plant, hand, plant.world_frame())     # the world frame is the hand frame H
+    plant.Finalize()
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    q = np.array([0.4, 0.4, 0.9, 0.3, 1.3, 0.5, 0.6, 0.2])   # JOINT_NAMES order
+    for name, angle in zip(JOINT_NAMES, q):
+        plant.GetJointByName(name, hand).set_angle(plant_context, angle)
+    query = scene_graph.get_query_output_port().Eval(scene_graph.GetMyContextFromRoot(context))
+    pad_of_geometry = H.sensor_geometry_map(plant, scene_graph, hand)
+    pads = [s for s in B.SENSORS if s.kind == "pad"]
+    assert pads
+    for sensor in pads:
+        p_W = pad_surface_points_W(sensor.name, np.eye(4), q)
+        n_W = plant.GetBodyByName(sensor.body, hand).EvalPoseInWorld(plant_context).rotation().multiply(sensor.n_B)
+        assert len(p_W) >= 3
+        for p in p_W:
+            (to_pad,) = [d for d in query.ComputeSignedDistanceToPoint(p + 0.001 * n_W, threshold=0.01)
+                         if pad_of_geometry.get(d.id_G) == sensor]
+            assert to_pad.distance == pytest.approx(0.001, abs=1e-6), sensor.name
+            np.testing.assert_allclose(to_pad.grad_W, n_W, atol=1e-6)
     with pytest.raises(ValueError, match="not a pad"):
         pad_surface_points("f1_tip_ft")
 
@@ -80,14 +106,21 @@ def test_nearest_surface_is_the_least_signed_distance_over_each_patch(box_sdf):
     active[1, 0, 2] = True
     masked, _ = nearest_surface(patches, xs, ys, thetas, box_sdf, active)
     assert np.array_equal(masked[active], dist[active]) and np.all(np.isinf(masked[~active]))
-    # a one-point patch is the old point distance
+    # nearest_face, the same search on one-point patches (its own reshaping), agrees with the brute force
     d1, n1 = nearest_face(patches[0], xs, ys, thetas, box_sdf)
     assert np.allclose(d1[..., 0], dist[..., 0]) and np.allclose(n1[..., 0, :], normal[..., 0, :])
 
 
-def test_an_unknown_pad_location_is_refused():
+def test_the_pad_location_sets_the_pads_sigma_l_and_an_unknown_one_is_refused():
+    assert ObservationModelConfig().pad_sigma_location == 0.004                     # the surface model
+    assert ObservationModelConfig(pad_location="centre").pad_sigma_location == 0.01   # the paper's
+    assert ObservationModelConfig(pad_location="centre", pad_sigma_location=0.02).pad_sigma_location == 0.02
     with pytest.raises(ValueError, match="pad_location"):
         ObservationModelConfig(pad_location="corner")
+    with pytest.raises(ValueError, match="pad_sigma_location"):
+        ObservationModelConfig(pad_sigma_location=0.0)
+
+
 
 
 @pytest.fixture(scope="module")
@@ -105,11 +138,20 @@ def pitcher_body_touch():
     return geometry, run
 
 
-def _likelihood_mean(geometry, run, pad_location: str) -> tuple[np.ndarray, np.ndarray]:
-    """The mean of Pr(o | w) over a fine grid about the true pose after the touch, and that pose."""
+def _contact_normal(run) -> np.ndarray:
+    """The mean horizontal direction of the touch's sensed normals (unit, world frame)."""
+    n = np.mean([c.n_W for _, c in unique_contacts(run.observation)], axis=0)[:2]
+    return n / np.linalg.norm(n)
+
+
+def _likelihood_mean(geometry, run, pad_location: str, shift_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """The mean of Pr(o | w) over a fine grid about the true pose moved ``shift_m`` along the touched
+    surface (so that the window's own centre cannot be what the test finds), and the true pose."""
     model = StateEstimator.for_object(geometry, ObservationModelConfig(pad_location=pad_location)).observation_model
     w_true = poses.planar_pose_from_matrix(run.X_WO_after)
-    grid = PoseGrid.around(w_true, (0.004, 0.004, np.deg2rad(2.0)), shape=(33, 33, 21), num_sigma=2.0)
+    n = _contact_normal(run)
+    centre = w_true + shift_m * np.array([-n[1], n[0], 0.0])
+    grid = PoseGrid.around(centre, (0.004, 0.004, np.deg2rad(2.0)), shape=(33, 33, 21), num_sigma=2.0)
     log_l = model.log_likelihood(run.observation, grid)
     weights = np.exp(log_l - log_l.max()).ravel()
     mean = weights @ grid.poses().reshape(-1, 3) / weights.sum()
@@ -123,10 +165,13 @@ def test_the_pitcher_touch_is_felt_on_its_pads(pitcher_body_touch):
 
 
 def test_pad_surface_model_is_centred_on_the_true_pose_and_the_centre_model_is_not(pitcher_body_touch):
+    """A side touch fixes the pose along the contact normal (along the surface it says little): there the
+    surface model's likelihood is centred on the true pose and the paper's centre model's is not."""
     geometry, run = pitcher_body_touch
-    surface, w_true = _likelihood_mean(geometry, run, "surface")
-    centre, _ = _likelihood_mean(geometry, run, "centre")
-    error_mm = lambda w: 1e3 * np.hypot(*(w - w_true)[:2])  # noqa: E731
-    # measured: surface 0.3 mm, 0.1 deg off; centre 7.9 mm, 1.6 deg off (towards the hand)
-    assert error_mm(surface) < 2.5 and abs(np.rad2deg(surface[2] - w_true[2])) < 0.5
-    assert error_mm(centre) > 4.0
+    n = _contact_normal(run)
+    for shift_m in (-0.004, 0.004):
+        surface, w_true = _likelihood_mean(geometry, run, "surface", shift_m)
+        centre, _ = _likelihood_mean(geometry, run, "centre", shift_m)
+        # measured: surface -0.01 / 0.03 mm along the normal, centre -1.9 / -1.7 mm
+        assert abs(1e3 * (surface - w_true)[:2] @ n) < 0.5
+        assert abs(1e3 * (centre - w_true)[:2] @ n) > 1.0

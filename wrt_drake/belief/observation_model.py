@@ -16,16 +16,20 @@ For one aspect with swept path ``psi`` and contacts ``c``:
 
   Pads, our change (``pad_location = "surface"``, the default): a binary pad says only that the object
   touches it *somewhere*, and its centre can be 35 mm from that place (a finger's inner pad is 70 mm long).
-  Measuring ``d_l`` from the centre pulls the belief towards the hand by up to that much: on the pitcher the
-  maximum-likelihood pose after a body touch sat 4-8 mm off the true one, and repeated touches walked the
-  belief 10-20 mm away. So for a pad ``d_l = |min_{p in S} phi_O(p)|``, the distance by which the object's
+  Measuring ``d_l`` from the centre biases the pose along the contact normal: after one body touch of the
+  pitcher at a known pose, the likelihood's mean sits 1.8 mm off the true pose along the normal (its best
+  cell 2.5-3.4 mm) with the centre model, 0.03 mm (0.3-0.4 mm) with this one (``tests/test_pad_contacts.py``;
+  along the surface a touch says little either way), and in episodes repeated touches walked the belief
+  10-20 mm away. So for a pad ``d_l = |min_{p in S} phi_O(p)|``, the distance by which the object's
   surface misses (or crosses) the pad's sensing surface ``S`` (sampled on its collision face, placed by the
   aspect's final hand pose and joint angles), and ``d_n`` is measured at that nearest point ``p*``. The
-  surface is known to within the sampling, so the pads' ``sigma_l`` is 4 mm rather than the paper's 1 cm
-  (which covered the pad's extent): on the pitcher, 16 of 16 low-uncertainty episodes then succeeded, against
+  face is sampled 8 mm apart (a face point is at most 5.2 mm from a sample: against a smooth surface the
+  least distance then errs by a fraction of a millimetre, against an edge or a corner between samples by up
+  to that much), and the pads' ``sigma_l`` is 4 mm rather than the paper's 1 cm (which covered the pad's
+  extent): on the pitcher, 16 of 16 low-uncertainty episodes then succeeded, against
   10 of 16 with the centre model and 14 of 16 with the surface model at 1 cm (and 80 of 80 over the ten
-  objects, 8 each, against 75 of 80). ``pad_location = "centre"``
-  (with ``pad_sigma_location = 0.01``) restores the paper's model.
+  objects, 8 each, against 75 of 80). ``pad_location = "centre"`` restores the paper's model (with its
+  ``sigma_l`` of 1 cm unless ``pad_sigma_location`` says otherwise).
 
 ``Pr(o | w, a)`` is the product over the four aspects. Everything is computed as a log-likelihood
 (Gaussian normalising constants dropped: they are the same for every cell and cancel in the update).
@@ -45,8 +49,9 @@ from wrt_drake.geometry.sdf import SignedDistanceGrid
 from wrt_drake.task.observation import ARM_ASPECT, Aspect, Contact, Observation
 
 
-#: Where a pad contact is measured from (see the module docstring).
+#: Where a pad contact is measured from (see the module docstring), and the pads' default sigma_l (m) for each.
 PAD_LOCATIONS = ("surface", "centre")
+PAD_SIGMA_LOCATION_M = {"surface": 0.004, "centre": 0.01}
 
 #: Cells whose posterior is provably below exp(-PRUNE_LOG_RATIO) of the best cell's are not evaluated further.
 PRUNE_LOG_RATIO = 40.0
@@ -65,14 +70,14 @@ class ObservationModelConfig:
     ``sweep_step_m``: the largest gap between consecutive samples of any hand point along the swept path
     (thin features are never jumped over); ``pad_location``: where a pad contact is measured from,
     ``"surface"`` (its sensing surface, sampled ``pad_spacing_m`` apart) or ``"centre"`` (the paper's: the
-    reported pad centre); ``pad_sigma_location``: the pads' ``sigma_l`` (4 mm for the surface, the paper's
-    1 cm for the centre).
+    reported pad centre); ``pad_sigma_location``: the pads' ``sigma_l``, by default
+    ``PAD_SIGMA_LOCATION_M[pad_location]`` (4 mm for the surface, the paper's 1 cm for the centre).
     """
 
     sigma_path: float = 0.005
     fingertip_sigma_location: float = 0.005
     fingertip_sigma_normal: float = float(np.deg2rad(30.0))
-    pad_sigma_location: float = 0.004
+    pad_sigma_location: float | None = None
     pad_sigma_normal: float = float(np.deg2rad(90.0))
     floor_arm_m: float = 0.005
     floor_finger_rad: float = 0.08
@@ -84,6 +89,10 @@ class ObservationModelConfig:
     def __post_init__(self):
         if self.pad_location not in PAD_LOCATIONS:
             raise ValueError(f"pad_location {self.pad_location!r}: choose one of {PAD_LOCATIONS}")
+        if self.pad_sigma_location is None:
+            object.__setattr__(self, "pad_sigma_location", PAD_SIGMA_LOCATION_M[self.pad_location])
+        if not self.pad_sigma_location > 0:
+            raise ValueError(f"pad_sigma_location must be > 0 m, got {self.pad_sigma_location}")
 
 
 def validate(observation: Observation) -> None:
@@ -196,7 +205,7 @@ class ObservationModel:
     def contact_log_likelihood(self, contacts: list[tuple[Aspect, Contact]], grid: PoseGrid,
                                active: np.ndarray | None = None) -> np.ndarray:
         """``sum_i log G(d_l(l_i, f*)) + log G(d_n(n_i, f*))`` for the given (aspect, contact) pairs
-        (``-inf`` where ``active`` is False)."""
+        (``-inf`` where ``active`` is False; no contacts: 0 everywhere, the caller masks inactive cells)."""
         if not contacts:
             return np.zeros(grid.shape)
         c = self.config

@@ -35,6 +35,14 @@ MAX_ATTEMPTS = 3
 TRIALS_PER_WORKER = 25
 
 
+def available_cores() -> int:
+    """The cores this process may run on (its CPU affinity where the OS has one, else the machine's)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:   # macOS, Windows
+        return max(1, os.cpu_count() or 1)
+
+
 def _start_worker(numba_threads: int):
     """A pool worker's set-up: it leaves Ctrl-C to the main process, which stops the workers itself (no
     tracebacks from workers), and runs numba's parallel loops on ``numba_threads`` threads, its share of the
@@ -52,7 +60,7 @@ class LocalPool:
     the ``spawn`` method (each worker is a fresh interpreter: nothing of Drake is inherited by fork)."""
 
     def __init__(self, workers: int | None = None, max_attempts: int = MAX_ATTEMPTS):
-        self.workers = max(1, int(workers or os.cpu_count() or 1))
+        self.workers = max(1, int(workers or available_cores()))
         self.max_attempts = max_attempts
 
     def describe(self) -> str:
@@ -66,7 +74,7 @@ class LocalPool:
         while pending:
             recycle = {"max_tasks_per_child": TRIALS_PER_WORKER} if sys.version_info >= (3, 11) else {}
             pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=context, initializer=_start_worker,
-                                       initargs=(max(1, (os.cpu_count() or 1) // self.workers),), **recycle)
+                                       initargs=(max(1, available_cores() // self.workers),), **recycle)
             in_flight: dict = {}
             finished = False   # all of this pool's trials yielded: shut it down gently
             try:

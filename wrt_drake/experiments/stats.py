@@ -174,7 +174,8 @@ def _motion(step) -> np.ndarray:
 def bump_table(records, threshold_m: float = BUMP_THRESHOLD_M) -> list[dict]:
     """The transition model's evidence (section IV-B): how the object really moved in the probes (the
     non-final goal and information WRTs; re-orientations move it on purpose and final grasps lift it), from
-    each step's true poses before and after (simulation only). Per object, and over all (``object`` "all"):
+    each step's true poses before and after (simulation only). Per object, and over all (``object`` "all",
+    when there are two or more objects):
     the probes, those that moved the object by more than ``threshold_m`` of ``d_p`` (the paper's pose metric,
     1 cm ~ 0.1 rad) with the fraction's 90 % Clopper-Pearson interval (compare ``p_bump``), the mean ``d_p``
     of those, and the root-mean-square motion of the rest in x, y (m), theta (rad) and ``d_p`` (compare
