@@ -37,6 +37,23 @@ def test_rrg_goal_probes_until_the_risk_is_below_the_threshold():
     assert np.allclose(steps[-1]["true_pose_after"], episode.true_pose_final, atol=1e-9)
 
 
+def test_with_lift_held_grasp_the_goal_probe_that_holds_the_can_is_lifted_where_it_is():
+    """The paper's "if the hand is not already grasping at the new w_hat(b)": the probe closed every finger
+    on the can and its own risk under the updated belief is below 0.1, so it is lifted without letting go."""
+    scenario = scenario_from_dict({"robot": "floating", "object": "can", "seed": 0,
+                                   "belief": {"uncertainty": "low"}, "decision": {"lift_held_grasp": True}})
+    held = run_episode(scenario, "rrg-goal", target_success=0.9)
+    again = run_episode(scenario.with_changes(decision=type(scenario.decision)(lift_held_grasp=False)),
+                        "rrg-goal", target_success=0.9)
+    assert held.success and held.actions == 2 and held.steps[-1]["final"] and held.steps[-1]["in_place"]
+    assert held.steps[-1]["risk"] < 0.1
+    # Lifted where it stood: no retreat, approach and closing (about 6 s of simulated time when regrasped).
+    assert not again.steps[-1].get("in_place") and again.final_run.sim_time_s > 3.0
+    assert held.final_run.sim_time_s < 1.5 and held.final_run.lifted
+    assert np.allclose(held.steps[-1]["map_pose"], poses.planar_pose_from_matrix(
+        poses.planar_pose_matrix(*held.steps[0]["map_pose"])), atol=1e-9)   # the grasp the first probe made
+
+
 def test_open_loop_executes_the_goal_grasp_once():
     episode = run_episode(_scenario("box", "low", 1), "open-loop")
     assert episode.actions == 1 and episode.steps[0]["final"] and episode.status == "grasped"

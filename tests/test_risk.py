@@ -65,6 +65,31 @@ def test_rrg_goal_grasps_when_the_risk_is_low_and_probes_otherwise():
         RrgGoal(goal_wrt(spec), goal_region(spec), delta=1.5)
 
 
+def test_the_grasp_held_is_lifted_in_place_when_its_own_risk_is_below_the_threshold():
+    spec = load_object("power_drill")
+    region = goal_region(spec)
+    point = np.zeros((31, 31, 25))
+    point[15, 15, 12] = 1.0
+    belief = Belief(PoseGrid.around((0, 0, 0), LOW_UNCERTAINTY), point)    # the object is at (0, 0, 0)
+    lifting = RrgGoal(goal_wrt(spec), region, delta=0.1, lift_held_grasp=True)
+    near, far = (0.001, -0.001, 0.002), (0.03, 0.0, 0.0)
+    assert risk(belief, region, near) < 0.1 and risk(belief, region, far) == pytest.approx(1.0)
+    held = lifting.decide(belief, actions_taken=1, held_at=near)
+    assert held.final and held.in_place and np.allclose(held.w_hat, near)
+    assert held.risk == pytest.approx(risk(belief, region, near)) and "grasp held" in held.reason
+    # A grasp held 3 cm off is let go: the final grasp is made again at the MAP pose.
+    regrasp = lifting.decide(belief, actions_taken=1, held_at=far)
+    assert regrasp.final and not regrasp.in_place and np.allclose(regrasp.w_hat, belief.map_pose())
+    # Without the option the grasp held is ignored.
+    plain = RrgGoal(goal_wrt(spec), region, delta=0.1).decide(belief, actions_taken=1, held_at=near)
+    assert plain.final and not plain.in_place
+    # At the action limit a diffuse belief's forced grasp is the one held when it is no riskier.
+    diffuse = initial_belief((0, 0, 0), HIGH_UNCERTAINTY)
+    forced = lifting.decide(diffuse, actions_taken=9, held_at=diffuse.map_pose())
+    assert forced.final and forced.in_place and "action limit" in forced.reason
+    assert not lifting.decide(diffuse, actions_taken=0, held_at=diffuse.map_pose()).final
+
+
 def test_a_cell_counts_only_with_the_part_of_it_inside_the_goal_set():
     # Cells 1 cm wide and a goal region +-3 mm in x: all the mass in the MAP cell is not a safe grasp, because
     # the object may be anywhere in that cell; about 6/10 of the cell lies inside, so the risk is about 0.4.

@@ -91,6 +91,19 @@ class ExecutionConfig:
 
 
 @dataclass
+class DecisionConfig:
+    """Options of the decision procedures (:mod:`wrt_drake.planning.procedures`).
+
+    ``lift_held_grasp``: after a goal probe that closed every finger on the object, lift that grasp in place
+    when its risk under the updated belief is below the threshold (the paper's "if the hand is not already
+    grasping at the new w_hat(b)"), instead of letting go and grasping again at the MAP pose. Off by
+    default: the campaigns of docs/results.md ran without it.
+    """
+
+    lift_held_grasp: bool = False
+
+
+@dataclass
 class LcmInterfaceConfig:
     """The LCM hardware interface (``hardware: true``; see ``wrt_drake/hardware``).
 
@@ -166,7 +179,7 @@ class Scenario:
     hand on its flange). ``object``: an object name from ``models/objects`` (see ``wrt-drake objects``), or
     ``object_file``: a path to a user's object YAML. ``nominal_pose``: the initial pose estimate (where the
     WRTs are instantiated); ``true_pose``: where the object really is (defaults to the nominal pose).
-    ``belief``: the estimator's grid and initial uncertainty. ``wam_base``: the WAM base position in world (m).
+    ``belief``: the estimator's grid and initial uncertainty; ``decision``: options of the decision procedures. ``wam_base``: the WAM base position in world (m).
     ``hardware``/``lcm_url``: run against the LCM hardware interface on that bus (a real robot, or
     ``wrt-drake sim-driver``) instead of the simulated station; ``lcm_interface``: its rates, time-outs and limits.
     """
@@ -181,6 +194,7 @@ class Scenario:
     sensors: SensorConfig = field(default_factory=SensorConfig)
     execution: ExecutionConfig = field(default_factory=ExecutionConfig)
     belief: BeliefConfig = field(default_factory=BeliefConfig)
+    decision: DecisionConfig = field(default_factory=DecisionConfig)
     wam_base: tuple[float, float, float] = (-0.75, 0.0, 0.0)
     hardware: bool = False
     lcm_url: str = "memq://"

@@ -7,6 +7,13 @@
 
 * **RRG-Info** (depth D): choose among goal, information and re-orientation WRTs by lookahead search over
   canonical observations, until ``rho < delta``; **RRG-Info-Entropy** puts the entropy at the leaves.
+
+**Lifting the grasp already held** (``lift_held_grasp``, off by default): the paper grasps with
+``tau*(w_hat(b))`` at the end "if the hand is not already grasping at the new ``w_hat(b)``". After a goal
+probe at ``w_p`` that closed every finger on the object, the hand *is* grasping with ``tau*(w_p)``, whose
+risk under the updated belief is ``rho(tau*(w_p), b)``. With the option, the procedure lifts that grasp in
+place when ``rho(tau*(w_p), b) < delta`` (or, at the action limit, when it is no riskier than the grasp at the
+MAP pose), instead of letting go and grasping again at ``w_hat(b)``: no new approach, so no new bump.
 """
 
 from __future__ import annotations
@@ -26,23 +33,37 @@ MAX_ACTIONS = 10
 @dataclass(frozen=True)
 class Decision:
     """One choice: execute ``wrt`` instantiated at ``w_hat``; ``final`` means grasp and lift (the episode
-    ends after it). ``risk`` is the risk of the goal WRT at the MAP pose when the choice was made."""
+    ends after it). ``risk`` is the risk of the goal WRT at the MAP pose when the choice was made (for an
+    ``in_place`` lift, the risk of the grasp held, at ``w_hat`` = the pose it was instantiated at)."""
 
     wrt: WorldRelativeTrajectory
     w_hat: np.ndarray
     final: bool
     risk: float
     reason: str
+    in_place: bool = False
 
 
 def terminal_decision(goal: WorldRelativeTrajectory, region: GoalRegion, belief: Belief, actions_taken: int,
-                      delta: float, max_actions: int) -> tuple[Decision | None, float]:
-    """The final grasp if the risk is below ``delta`` or the action limit is reached, else None; and the risk."""
+                      delta: float, max_actions: int, held_at=None) -> tuple[Decision | None, float]:
+    """The final grasp if the risk is below ``delta`` or the action limit is reached, else None; and the risk
+    ``rho(tau*(w_hat(b)), b)``. ``held_at``: the pose ``w_p`` the goal WRT the hand now holds was
+    instantiated at (None: the hand holds nothing); its grasp is lifted in place when
+    ``rho(tau*(w_p), b) < delta``, or at the action limit when that is no more than the MAP grasp's risk."""
     rho = risk(belief, region)
     w_hat = belief.map_pose()
+    forced = actions_taken >= max_actions - 1
+    if held_at is not None:
+        held_at = np.asarray(held_at, dtype=float)
+        rho_held = risk(belief, region, held_at)
+        if rho_held < delta or (forced and rho_held <= rho):
+            why = (f"risk {rho_held:.3f} < {delta:.3f}" if rho_held < delta else
+                   f"action limit after {actions_taken} actions; risk {rho_held:.3f} <= {rho:.3f} at the MAP pose")
+            return Decision(goal, held_at, final=True, risk=rho_held, in_place=True,
+                            reason=f"lift the grasp held: {why}"), rho
     if rho < delta:
         return Decision(goal, w_hat, final=True, risk=rho, reason=f"risk {rho:.3f} < {delta:.3f}"), rho
-    if actions_taken >= max_actions - 1:
+    if forced:
         return Decision(goal, w_hat, final=True, risk=rho,
                         reason=f"action limit: goal grasp forced after {actions_taken} actions"), rho
     return None, rho
@@ -56,7 +77,7 @@ class OpenLoop:
     def __init__(self, goal: WorldRelativeTrajectory, region: GoalRegion):
         self.goal, self.region = goal, region
 
-    def decide(self, belief: Belief, actions_taken: int, exclude=frozenset()) -> Decision:
+    def decide(self, belief: Belief, actions_taken: int, exclude=frozenset(), held_at=None) -> Decision:
         return Decision(self.goal, belief.map_pose(), final=True, risk=risk(belief, self.region),
                         reason="open loop: one goal grasp")
 
@@ -67,13 +88,16 @@ class RrgGoal:
     name = "rrg-goal"
 
     def __init__(self, goal: WorldRelativeTrajectory, region: GoalRegion, delta: float,
-                 max_actions: int = MAX_ACTIONS):
+                 max_actions: int = MAX_ACTIONS, lift_held_grasp: bool = False):
         if not 0.0 < delta < 1.0:
             raise ValueError(f"the risk threshold must be in (0, 1), got {delta}")
         self.goal, self.region, self.delta, self.max_actions = goal, region, delta, max_actions
+        self.lift_held_grasp = lift_held_grasp
 
-    def decide(self, belief: Belief, actions_taken: int, exclude=frozenset()) -> Decision:
-        final, rho = terminal_decision(self.goal, self.region, belief, actions_taken, self.delta, self.max_actions)
+    def decide(self, belief: Belief, actions_taken: int, exclude=frozenset(), held_at=None) -> Decision:
+        """``held_at``: see :func:`terminal_decision` (used with ``lift_held_grasp``)."""
+        final, rho = terminal_decision(self.goal, self.region, belief, actions_taken, self.delta, self.max_actions,
+                                       held_at if self.lift_held_grasp else None)
         if final is not None:
             return final
         return Decision(self.goal, belief.map_pose(), final=False, risk=rho,
@@ -90,12 +114,14 @@ class RrgInfo:
     decision searches with the one whose lattice the belief is on.
     """
 
-    def __init__(self, search, delta: float, depth: int = 2, max_actions: int = MAX_ACTIONS, refined_search=None):
+    def __init__(self, search, delta: float, depth: int = 2, max_actions: int = MAX_ACTIONS, refined_search=None,
+                 lift_held_grasp: bool = False):
         if not 0.0 < delta < 1.0:
             raise ValueError(f"the risk threshold must be in (0, 1), got {delta}")
         if depth < 1:
             raise ValueError(f"the search depth must be at least 1, got {depth}")
         self.search, self.delta, self.depth, self.max_actions = search, delta, depth, max_actions
+        self.lift_held_grasp = lift_held_grasp
         self.searches = [search] + ([refined_search] if refined_search is not None else [])
         self.name = "rrg-info-entropy" if search.leaf == "entropy" else "rrg-info"
         self.goal = search.actions[0].wrt
@@ -108,13 +134,14 @@ class RrgInfo:
         raise ValueError(f"no search was prepared for the belief's grid (cells {grid.spacing}, shape {grid.shape}); "
                          f"prepared: {[tuple(s.grid.spacing) for s in self.searches]}")
 
-    def decide(self, belief: Belief, actions_taken: int, exclude=frozenset()) -> Decision:
-        """``exclude``: names of WRTs the arm could not execute from this belief's MAP pose (skipped)."""
+    def decide(self, belief: Belief, actions_taken: int, exclude=frozenset(), held_at=None) -> Decision:
+        """``exclude``: names of WRTs the arm could not execute from this belief's MAP pose (skipped);
+        ``held_at``: see :func:`terminal_decision` (used with ``lift_held_grasp``)."""
         final, rho = terminal_decision(self.goal, self.search.region, belief, actions_taken, self.delta,
-                                       self.max_actions)
+                                       self.max_actions, held_at if self.lift_held_grasp else None)
         w_hat = belief.map_pose()
         feasible = self.search.feasible is None or self.search.feasible(w_hat)
-        if final is not None and (feasible or actions_taken >= self.max_actions - 1):
+        if final is not None and (final.in_place or feasible or actions_taken >= self.max_actions - 1):
             return final
         if final is not None:  # confident, but the arm cannot execute the goal grasp here: re-orient first
             rho = final.risk

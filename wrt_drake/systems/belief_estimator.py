@@ -84,8 +84,10 @@ class BeliefEstimatorSystem(LeafSystem):
                 reorientation = ReorientationModel(delta_theta=request.wrt.reorientation_angle)
             memory.belief, info = self._estimator.update(memory.belief, result.observation, reorientation)
         else:
+            in_place = result.request is not None and result.request.in_place   # a lift of the grasp held
             info = UpdateInfo(log_evidence=0.0, max_log_likelihood=0.0,
-                              warnings=[f"result {result.request_id} ({result.status}) had no observation"])
+                              warnings=[] if in_place else
+                              [f"result {result.request_id} ({result.status}) had no observation"])
         memory.history.append(info)
         state.get_mutable_abstract_state(self._index).set_value(memory)
 

@@ -91,10 +91,11 @@ def make_procedure(policy: str, spec, target_success: float, depth: int = 2, est
     (its grid and spread) to prepare their search, and the scenario (its robot) to judge reachability."""
     goal, region = goal_wrt(spec), goal_set_region(spec)
     delta = 1.0 - target_success
+    lift_held = scenario is not None and scenario.decision.lift_held_grasp
     if policy == "open-loop":
         return OpenLoop(goal, region)
     if policy == "rrg-goal":
-        return RrgGoal(goal, region, delta=delta)
+        return RrgGoal(goal, region, delta=delta, lift_held_grasp=lift_held)
     if policy in ("rrg-info", "rrg-info-entropy"):
         # Re-orientation WRTs make a goal WRT the arm cannot reach feasible: they are searched over only
         # when reachability is modelled (the WAM); the floating hand reaches every goal grasp.
@@ -112,7 +113,7 @@ def make_procedure(policy: str, spec, target_success: float, depth: int = 2, est
         if refinement is not None and not refinement.on_lattice(prior.grid) and refinement.finer_than(prior.grid):
             # the adaptive grid's window; its prior spread for pruning is a third of its half extents (num_sigma = 3)
             refined = prepared(refinement.window(prior.grid.center), np.asarray(refinement.half_extent) / 3.0)
-        return RrgInfo(search, delta=delta, depth=depth, refined_search=refined)
+        return RrgInfo(search, delta=delta, depth=depth, refined_search=refined, lift_held_grasp=lift_held)
     raise ValueError(f"unknown policy {policy!r}; choose from {', '.join(POLICIES)}")
 
 

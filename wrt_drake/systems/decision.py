@@ -18,6 +18,8 @@ from pydrake.systems.framework import LeafSystem
 
 from wrt_drake import poses
 from wrt_drake.systems.executor import ActionRequest
+from wrt_drake.task.observation import FINGER_ASPECTS
+from wrt_drake.task.wrt import GOAL
 
 
 @dataclass
@@ -30,11 +32,24 @@ class EpisodeLog:
     done: bool = False
     status: str = "running"
     excluded: frozenset = frozenset()   # WRTs found unreachable from the current belief (cleared after an action)
+    held_at: tuple | None = None        # the pose of the goal probe whose grasp the hand now holds, if any
 
     def __deepcopy__(self, memo):
         clone = copy.copy(self)
         clone.steps = list(self.steps)
         return clone
+
+
+def held_grasp(request: ActionRequest, result) -> tuple | None:
+    """The planar pose the goal probe ``request`` was instantiated at if it left the hand holding the object
+    (every finger stopped by a contact), else None: what a procedure may lift in place next."""
+    observation = result.observation
+    if request.lift or request.wrt.kind != GOAL or observation is None:
+        return None
+    fingers = [a for a in observation.aspects if a.name in FINGER_ASPECTS]
+    if len(fingers) != len(FINGER_ASPECTS) or not all(a.stopped_by_contact for a in fingers):
+        return None
+    return tuple(float(v) for v in poses.planar_pose_from_matrix(request.X_WO))
 
 
 class DecisionProcedureSystem(LeafSystem):
@@ -60,12 +75,15 @@ class DecisionProcedureSystem(LeafSystem):
     def _decide(self, log: EpisodeLog, belief, request_id: int):
         executed = sum(1 for step in log.steps if step.get("outcome") != "unreachable")
         start = time.perf_counter()
-        decision = self._procedure.decide(belief, actions_taken=executed, exclude=log.excluded)
+        decision = self._procedure.decide(belief, actions_taken=executed, exclude=log.excluded,
+                                          held_at=log.held_at)
         selection_time_s = time.perf_counter() - start   # wall time the procedure took to choose (s)
         X_WO = poses.planar_pose_matrix(*decision.w_hat)
-        log.request = ActionRequest(request_id=request_id, wrt=decision.wrt, X_WO=X_WO, lift=decision.final)
+        log.request = ActionRequest(request_id=request_id, wrt=decision.wrt, X_WO=X_WO, lift=decision.final,
+                                    in_place=decision.in_place)
         log.steps.append({"step": request_id, "wrt": decision.wrt.name, "kind": decision.wrt.kind,
                           "final": decision.final, "risk": decision.risk,
+                          **({"in_place": True} if decision.in_place else {}),
                           "map_pose": [float(v) for v in decision.w_hat], "reason": decision.reason,
                           "selection_time_s": selection_time_s,
                           "grid_spacing": [float(v) for v in belief.grid.spacing]})
@@ -88,6 +106,7 @@ class DecisionProcedureSystem(LeafSystem):
             # Nothing moved: skip this WRT for the current belief and choose again.
             log.steps[-1] = dict(log.steps[-1], outcome="unreachable", message=result.message)
             log.excluded = log.excluded | {log.request.wrt.name}
+            log.held_at = None          # the executor let go before it found the WRT unreachable
             self._decide(log, self._belief_port.Eval(context), current + 1)
         elif result.status != "done":
             log.done, log.status = True, result.status
@@ -96,6 +115,7 @@ class DecisionProcedureSystem(LeafSystem):
             log.done, log.status = True, "grasped"
         elif int(self._updated_port.Eval(context)[0]) == current:
             log.excluded = frozenset()
+            log.held_at = held_grasp(log.request, result)
             self._decide(log, self._belief_port.Eval(context), current + 1)
         else:
             return  # the estimator has not folded this result in yet

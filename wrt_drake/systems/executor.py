@@ -49,12 +49,15 @@ TACTILE_PHASES = frozenset({"follow", "close"})  # the phases that read the tact
 
 @dataclass(frozen=True)
 class ActionRequest:
-    """Execute ``wrt`` instantiated at the assumed object pose ``X_WO``; ``lift`` makes it a final grasp."""
+    """Execute ``wrt`` instantiated at the assumed object pose ``X_WO``; ``lift`` makes it a final grasp.
+    ``in_place`` (with ``lift``): the hand already holds this grasp (the goal probe just executed closed on
+    the object): squeeze and lift it where it is, without letting go. Its result has no observation."""
 
     request_id: int
     wrt: WorldRelativeTrajectory
     X_WO: np.ndarray
     lift: bool = False
+    in_place: bool = False
 
 
 @dataclass(frozen=True)
@@ -201,7 +204,7 @@ class WrtExecutor(LeafSystem):
         hand_q = self._hand_state_port.Eval(context)[: hand_layout.NUM_JOINTS]
         request: ActionRequest | None = self._request_port.Eval(context)
         if request is not None and request.request_id != memory.handled_id and memory.phase in ("idle", "done"):
-            self._start(memory, request, arm_q, t)
+            self._start(memory, request, arm_q, hand_q, t)
         tactile: TactileFrame | None = (self._tactile_port.Eval(context) if memory.phase in TACTILE_PHASES
                                         else None)
         step = getattr(self, f"_phase_{memory.phase}")
@@ -212,11 +215,19 @@ class WrtExecutor(LeafSystem):
         memory.phase = phase
         memory.phase_t0 = t
 
-    def _start(self, memory: ExecutorMemory, request: ActionRequest, arm_q, t):
+    def _start(self, memory: ExecutorMemory, request: ActionRequest, arm_q, hand_q, t):
         memory.request = request
         memory.handled_id = request.request_id
         memory.result = None
         memory.t_start = t
+        if request.in_place:
+            # The hand holds the grasp where the last request left it: squeeze past where the fingers
+            # stopped, then lift (the arm command stays where it is).
+            memory.stop_inner = np.asarray(hand_q)[list(hand_layout.INNER_INDICES)].copy()
+            squeeze = np.minimum(memory.stop_inner + self._config.squeeze_rad, hand_layout.INNER_MAX)
+            memory.hand_cmd = np.concatenate([memory.hand_cmd[:1], squeeze])
+            self._enter(memory, "squeeze", t)
+            return
         memory.arm_X_WH, memory.arm_hand_q, memory.executed_q = (), (), ()
         memory.arm_contacts, memory.arm_by_contact = (), False
         memory.finger_active = (True, True, True)
@@ -253,7 +264,7 @@ class WrtExecutor(LeafSystem):
 
     def _finish(self, memory: ExecutorMemory, t: float, status: str, message: str = "", lifted: bool = False):
         observation = None
-        if status == "done":
+        if status == "done" and not memory.request.in_place:
             observation = self._observation(memory)
         memory.result = ExecutionResult(request_id=memory.request.request_id, status=status,
                                         observation=observation, request=memory.request, message=message,
