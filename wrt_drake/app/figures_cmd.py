@@ -10,6 +10,8 @@ Draw the charts of a campaign from DIR/results.jsonl into DIR/figures (or --into
   success_<level>.png          Fig. 4 (low) / Fig. 5 (high): success rate per object and strategy
   tradeoff_<object>_<level>.png  Fig. 6: average number of actions against actual success per target
   selection_time.png           time to choose the first action against search depth
+  risk_calibration.png         observed failure rate of the final grasps against their predicted risk
+  bumps.png                    how often probes moved each object, against the transition model
   summary.json                 the tables plotted
 Success rates carry two-sided 90% Clopper-Pearson (exact binomial) confidence intervals. The figures can be
 drawn at any time, also while the campaign is still running."""
