@@ -92,3 +92,26 @@ def test_the_goal_grasp_holds_an_object_turned_far_from_the_start_when_its_pose_
     run = execute_wrt(scenario_from_dict({"robot": "floating", "object": name, "true_pose": pose,
                                           "nominal_pose": pose}), lift=True)
     assert run.success, _describe(run)
+
+
+@pytest.mark.parametrize("k", [1, 2])
+def test_the_toblerone_turned_by_a_third_about_its_axis_is_grasped_as_at_home(k):
+    """The triangle's symmetry is real in the simulation: the object turned by 120 k deg about its centroid,
+    the goal WRT run at the untouched estimate, lifts it with the grasp error measured from the nearest of
+    its three goal grasps as small as at home (the grasp lands 120 k deg from the goal as authored)."""
+    import numpy as np
+
+    from wrt_drake import poses
+    from wrt_drake.task.library import goal_region
+
+    region = goal_region(load_object("toblerone"))
+    tx, ty, angle = region.symmetry_turns()[k]
+    true_pose = poses.planar_pose_from_matrix(poses.planar_pose_matrix(tx, ty, angle))   # X_WO S_k, X_WO = I
+    run = execute_wrt(scenario_from_dict({"robot": "floating", "object": "toblerone", "true_pose": {
+        "x_m": float(true_pose[0]), "y_m": float(true_pose[1]), "theta_deg": float(np.rad2deg(true_pose[2]))}}),
+        lift=True)
+    assert run.success, _describe(run)
+    home = _run("floating", "toblerone", (0.0, 0.0, 0.0))
+    assert home.success, _describe(home)
+    e, e0 = run.grasp_error, home.grasp_error
+    assert abs(e.dtheta - e0.dtheta) < np.deg2rad(2.0) and np.hypot(e.dx - e0.dx, e.dy - e0.dy) < 0.003

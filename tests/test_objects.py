@@ -318,6 +318,10 @@ def _write_variant(tmp_path, mutate, name="variant.yaml"):
         (lambda d: d["pieces"][0].update(kind="cone"), "pieces[0].kind: must be one of"),
         (lambda d: d.update(mass_kg="heavy"), "variant.yaml: mass_kg: expected a number"),
         (lambda d: d.update(rotational_symmetry="yes"), "rotational_symmetry: expected true or false"),
+        (lambda d: d.update(symmetry_order=0), "variant.yaml: symmetry_order: must be a whole number"),
+        (lambda d: d.update(symmetry_order=2.5), "variant.yaml: symmetry_order: expected"),
+        (lambda d: d.update(rotational_symmetry=True, symmetry_order=3),
+         "symmetry_order: 3 with rotational_symmetry: true"),
         (lambda d: d.update(pieces=[]), "variant.yaml: pieces: must be a non-empty list"),
         (lambda d: d["goal_grasp"].update(spread_deg=200), "goal_grasp.spread_deg: must be within"),
         (lambda d: d.update(resting={"origin": "middle"}), "resting.origin: must be one of"),
@@ -348,6 +352,22 @@ def test_floating_pieces_are_rejected(tmp_path):
                                                for p in d["pieces"]])
     with pytest.raises(ObjectSpecError, match="lowest point"):
         build_geometry(load_object(path))
+
+
+def test_a_declared_symmetry_is_checked_against_the_solid():
+    """The toblerone's triangle turns into itself by 120 deg about its centroid, not by 90 or 180 deg; the
+    box by 180 deg but not 90. The axis is the centroid, off the bounding-box centre for the triangle."""
+    from dataclasses import replace
+
+    toblerone, box = load_object("toblerone"), load_object("box")
+    assert toblerone.symmetry_order == 3
+    axis = build_geometry(toblerone).symmetry_axis_xy
+    side = 0.065                                          # the triangle's centroid is a third of its height
+    assert np.allclose(np.abs(axis), [0.0, side * np.sqrt(3) / 2 * (1 / 2 - 1 / 3)], atol=1e-4)
+    for spec, order in ((toblerone, 2), (toblerone, 4), (box, 4)):
+        with pytest.raises(ObjectSpecError, match=f"symmetry_order: {order}: turning the solid by .* mm off"):
+            build_geometry(replace(spec, symmetry_order=order))
+    assert build_geometry(replace(box, symmetry_order=2)).volume == pytest.approx(build_geometry(box).volume)
 
 
 def test_unknown_object_lists_the_available_names():

@@ -19,7 +19,7 @@ SHAPED = [((0.0, 0.0, 0.0), "box"), (LOPSIDED, "box"), (LOPSIDED, "diamond"), ((
 
 
 @pytest.mark.parametrize("center, shape", SHAPED)
-@pytest.mark.parametrize("name", ["can", "power_drill", "box"])
+@pytest.mark.parametrize("name", ["can", "power_drill", "box", "toblerone"])
 def test_the_goal_set_is_where_the_grasp_error_is_inside_the_goal_region(name, center, shape):
     """W_G from planar algebra equals the goal-region test applied to X_OH = X_WO(w)^-1 X_WO(w_hat) X_OH*,
     also about a centre off zero and for the ellipsoid and diamond shapes."""
@@ -49,6 +49,34 @@ def test_risk_is_the_mass_outside_the_goal_set_and_falls_with_certainty():
     turned[15, 15, 0] = 1.0
     assert risk(Belief(narrow.grid, turned), can, w_hat=(0.0, 0.0, 0.0)) == 0.0
     assert risk(Belief(narrow.grid, turned), region, w_hat=(0.0, 0.0, 0.0)) == 1.0
+
+
+def test_a_three_fold_symmetric_object_has_three_goal_grasps():
+    """The toblerone turned by 120 deg about its centroid is the same solid: a grasp at the goal turned so is
+    a goal grasp and a belief all at w S_1 has no risk for the goal WRT at w; turned about O's origin (off
+    the axis) it is not, and without the symmetry neither is."""
+    from dataclasses import replace
+
+    region = goal_region(load_object("toblerone"))
+    plain = replace(region, symmetry_order=1)
+    (_, _, _), (tx, ty, angle), _ = region.symmetry_turns()
+    assert angle == pytest.approx(2 * np.pi / 3) and np.hypot(tx, ty) == pytest.approx(0.0094 * np.sqrt(3), abs=1e-4)
+    S = poses.transform(poses.rotation_z(angle), [tx, ty, 0.0])
+    about_origin = poses.transform(poses.rotation_z(angle))
+    turned = S @ region.X_OH
+    assert in_goal_region(grasp_error(turned, region), region)
+    assert grasp_error(turned, region).dx == pytest.approx(0.0, abs=1e-9)
+    assert not in_goal_region(grasp_error(about_origin @ region.X_OH, region), region)
+    assert not in_goal_region(grasp_error(turned, plain), plain)
+    # In the belief: the object's pose w, the goal WRT instantiated at w S_1 (a pose 120 deg off).
+    w = np.array([0.01, -0.02, 0.3])
+    w_hat = poses.planar_pose_from_matrix(poses.planar_pose_matrix(*w) @ np.linalg.inv(
+        poses.planar_pose_matrix(tx, ty, angle)))
+    grid = PoseGrid.around(w, (0.001, 0.001, 0.005), shape=(5, 5, 5))
+    point = np.zeros(grid.shape)
+    point[2, 2, 2] = 1.0
+    assert risk(Belief(grid, point), region, w_hat=w_hat) == 0.0
+    assert risk(Belief(grid, point), plain, w_hat=w_hat) == 1.0
 
 
 def test_rrg_goal_grasps_when_the_risk_is_low_and_probes_otherwise():
@@ -135,10 +163,10 @@ def test_the_risk_counts_the_calibrated_goal_set_while_grasps_are_judged_by_the_
 
 @pytest.mark.parametrize("level", [HIGH_UNCERTAINTY, LOW_UNCERTAINTY])
 @pytest.mark.parametrize("center, shape", [(None, None), (LOPSIDED, "box"), (LOPSIDED, "diamond")])
-@pytest.mark.parametrize("name", ["power_drill", "cooler", "can"])
+@pytest.mark.parametrize("name", ["power_drill", "cooler", "can", "toblerone"])
 def test_the_cell_fractions_skip_no_cell_that_brute_force_would_count(name, center, shape, level):
     """goal_fraction samples only cells near W_G's boundary; sampling every cell must give the same (also
-    for a lopsided box and a diamond)."""
+    for a lopsided box and a diamond, and for the toblerone's second goal set 120 deg away)."""
     from dataclasses import replace
 
     from wrt_drake.planning.risk import CELL_SAMPLES, goal_fraction, in_goal_set
@@ -148,7 +176,8 @@ def test_the_cell_fractions_skip_no_cell_that_brute_force_would_count(name, cent
     if center is not None:
         region = replace(region, center=center, shape=shape)
     grid = initial_belief((0.0, 0.0, 0.0), level).grid     # the coarse grid and the fine (refined) one
-    w_hat = (0.013, -0.007, 0.05)
+    symmetric = name == "toblerone" and level == HIGH_UNCERTAINTY
+    w_hat = (0.013, -0.007, 1.0 if symmetric else 0.05)   # 1.0 - 2 pi / 3 is on the high grid too
     W = grid.poses()
     ticks = (np.arange(CELL_SAMPLES) + 0.5) / CELL_SAMPLES - 0.5
     brute = np.mean([in_goal_set(W + np.array([u, v, t]) * grid.spacing, w_hat, region)
@@ -157,3 +186,5 @@ def test_the_cell_fractions_skip_no_cell_that_brute_force_would_count(name, cent
     assert 0.0 < brute.sum()
     if level == LOW_UNCERTAINTY:          # the fine cells: some lie wholly inside (the interior shortcut)
         assert (brute == 1.0).any()
+    if symmetric:
+        assert brute[W[..., 2] < 0.0].sum() > 0.0 and brute[W[..., 2] > 0.5].sum() > 0.0

@@ -94,6 +94,7 @@ def test_objects_command_lists_the_ten_objects(capsys):
     assert len(names) == 10
     can = next(row for row in rows if row["name"] == "can")
     assert can["symmetric"] is True and can["goal_tolerance"]["theta_deg"] is None
+    assert {row["name"]: row["symmetry_order"] for row in rows if row["symmetry_order"] > 1} == {"toblerone": 3}
     assert can["size_m"][2] == pytest.approx(0.122, abs=0.002)
 
 

@@ -13,6 +13,10 @@ why: >
 # grip, and it only holds at all if friction exceeds tan(30 deg) = 0.58. Stood on end its faces are
 # vertical, the squeeze is horizontal and friction carries the weight, as a person would pick it up
 # from the top. Shortened from the 360 g, 300 mm box so that it stands steadily (it tips at 10 degrees).
+# Its cross-section is an equilateral triangle: turned by 120 deg about its long axis it is the same solid,
+# so a grasp at a pose 120 deg off is the same grasp (checked against the geometry when it is built). The
+# axis is the centroid, 9.4 mm from the bounding-box centre O sits on.
+symmetry_order: 3
 mass_kg: 0.2
 friction: 0.7
 resting: {rpy_deg: [0, 0, 90], origin: bbox}

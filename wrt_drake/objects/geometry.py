@@ -101,6 +101,12 @@ class ObjectGeometry:
         """Axis-aligned bounding box in O as [[xmin, ymin, zmin], [xmax, ymax, zmax]]."""
         return self.mesh.bounds
 
+    @property
+    def symmetry_axis_xy(self) -> np.ndarray:
+        """Where the vertical axis of the spec's ``symmetry_order``-fold symmetry meets O's x-y plane: the
+        centroid (a solid that turns into itself about an axis has its centroid on that axis)."""
+        return np.asarray(self.center_of_mass[:2], dtype=float)
+
     def signed_distance(self, points_O: np.ndarray) -> np.ndarray:
         """Trimesh's signed distance of points in O to the surface: positive inside, negative outside."""
         return trimesh.proximity.signed_distance(self.mesh, np.atleast_2d(points_O))
@@ -283,6 +289,8 @@ def build_geometry(spec: ObjectSpec) -> ObjectGeometry:
                       for s in c]
         visual += [Shape(s.kind, X @ s.X_OS, s.name, s.size_m, s.radius_m, s.length_m, s.file, s.convex)
                    for s in v]
+    if spec.symmetry_order > 1:
+        _check_symmetry(union, spec.symmetry_order, label)
     volume = float(union.volume)
     inertia = np.asarray(union.moment_inertia) * (spec.mass_kg / float(union.mass))
     inertia[np.abs(inertia) < 1e-9 * np.abs(inertia).max()] = 0.0  # round-off in symmetric objects
@@ -290,6 +298,28 @@ def build_geometry(spec: ObjectSpec) -> ObjectGeometry:
                           visual=tuple(visual), mass_kg=spec.mass_kg, volume=volume,
                           center_of_mass=np.asarray(union.center_mass, dtype=float),
                           inertia=0.5 * (inertia + inertia.T))
+
+
+#: How far (m) a surface point turned by a declared symmetry may land from the surface.
+SYMMETRY_TOLERANCE_M = 1e-4
+SYMMETRY_SAMPLES = 2000
+
+
+def _check_symmetry(mesh: trimesh.Trimesh, order: int, label: str) -> None:
+    """Raise ObjectSpecError unless turning the solid by ``360/order`` deg about the vertical axis through its
+    centroid maps its surface onto itself: surface samples (fixed seed) turned so must lie on the surface.
+    That is enough: the turn is a rigid motion, so a surface carried into itself is carried onto itself."""
+    points = trimesh.sample.sample_surface(mesh, SYMMETRY_SAMPLES, seed=0)[0]
+    axis = np.asarray(mesh.center_mass, dtype=float)
+    turn = poses.rotation_z(2.0 * np.pi / order)
+    turned = (points - axis) @ turn.T + axis
+    distance = trimesh.proximity.closest_point(mesh, turned)[1]
+    worst = float(np.max(distance))
+    if worst > SYMMETRY_TOLERANCE_M:
+        raise ObjectSpecError(
+            f"{label}: symmetry_order: {order}: turning the solid by {360.0 / order:.4g} deg about the vertical "
+            f"axis through its centroid moves surface points up to {worst * 1000:.1f} mm off its surface; "
+            "it is not that symmetric (drop symmetry_order or fix the pieces)")
 
 
 def object_geometry(spec: ObjectSpec) -> ObjectGeometry:

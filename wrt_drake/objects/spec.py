@@ -13,6 +13,8 @@ The schema (units SI unless a key says ``_deg``; every number must be finite)::
     friction: 0.8                  # optional (default 0.8), > 0
     hydroelastic_modulus_pa: 1e7   # optional (default 1e7), > 0
     rotational_symmetry: false     # optional: true if theta does not matter (a can)
+    symmetry_order: 1              # optional: n if turning it by 360/n deg about the vertical axis
+                                   #   through its centroid gives the same solid (a Toblerone: 3)
     resting:                       # optional: how to put it down (see Resting)
       rpy_deg: [0, 0, 0]           #   optional, default [0, 0, 0]
       origin: bbox                 #   optional: bbox (default) or centroid
@@ -108,6 +110,10 @@ def _mesh_file(path: Path) -> str | None:
 
 def _per_axis(scale: float | tuple[float, float, float]) -> tuple[float, float, float]:
     return scale if isinstance(scale, tuple) else (scale,) * 3
+
+
+def _symmetry_order(order: int) -> str | None:
+    return None if 1 <= order <= 12 else "must be a whole number of turns from 1 (no symmetry) to 12"
 
 
 #: The object's name (also its Drake model instance name).
@@ -297,6 +303,7 @@ class ObjectSpec:
     why: Text | None = None
     resting: Resting | None = None
     rotational_symmetry: bool = False
+    symmetry_order: int = field(default=1, metadata={"check": _symmetry_order})
     friction: PositiveFloat = 0.8
     hydroelastic_modulus_pa: PositiveFloat = 1.0e7
     source: Path | None = field(default=None, compare=False, metadata={"yaml": False})
@@ -318,6 +325,9 @@ def parse_object(data: Any, source: Path) -> ObjectSpec:
         spec = load_dataclass(ObjectSpec, data, where=source.name, base_dir=source.parent)
     except ConfigError as error:
         raise ObjectSpecError(str(error)) from None
+    if spec.rotational_symmetry and spec.symmetry_order > 1:
+        raise ObjectSpecError(f"{source.name}: symmetry_order: {spec.symmetry_order} with rotational_symmetry: "
+                              "true; every turn is already a symmetry, drop symmetry_order")
     return dataclasses.replace(spec, source=source)
 
 

@@ -15,6 +15,10 @@ alone makes the risk too low. :func:`goal_fraction` therefore gives each cell th
 (uniform within the cell, sampled at ``n^3`` points) that lie in ``W_G(w_hat)``, and the risk is
 
 ``rho(tau*(w_hat), b) = 1 - sum_w b(w) |w ∩ W_G(w_hat)| / |w|``.
+
+For an object with an ``n``-fold symmetry ``S_k`` (:mod:`wrt_drake.task.goal`) the object at ``w`` is the
+object at ``w S_k``, so ``W_G(w_hat) = {w : w S_k in W_G^1(w_hat) for some k}``, ``W_G^1`` the set without
+the symmetry.
 """
 
 from __future__ import annotations
@@ -49,7 +53,9 @@ def goal_fraction(grid: PoseGrid, w_hat, region: GoalRegion, samples: int = CELL
     W = grid.poses()
     half = 0.5 * grid.spacing
     reach = max(abs(region.center[0]) + region.x, abs(region.center[1]) + region.y)
-    lever = 2.0 * float(np.hypot(*region.X_OH[:2, 3])) + 2.0 * reach + 0.05
+    # A symmetric object's turned pose w S_k moves by a further |t_k| |delta_theta|.
+    turn_reach = max(float(np.hypot(tx, ty)) for tx, ty, _ in region.symmetry_turns())
+    lever = 2.0 * float(np.hypot(*region.X_OH[:2, 3])) + 2.0 * reach + 0.05 + turn_reach
     grow = float(np.hypot(half[0], half[1])) + lever * half[2]
     candidates = in_goal_set(W, w_hat, region, margin=(-grow, -grow, -half[2]))
     fraction = np.zeros(W.shape[:-1])
@@ -70,8 +76,26 @@ def in_goal_set(W: np.ndarray, w_hat, region: GoalRegion, margin=(0.0, 0.0, 0.0)
     ``|e_k - c_k|`` grows, so both are the one error ``max(|e_k - c_k| + m_k, 0)``.
 
     The grasp error ``e`` must lie in the region's shape about its centre ``c`` (see
-    :class:`~wrt_drake.task.goal.GoalRegion`; a box is ``|e - c| <= (x, y, theta)``).
+    :class:`~wrt_drake.task.goal.GoalRegion`; a box is ``|e - c| <= (x, y, theta)``). For an ``n``-fold
+    symmetric object, whether that holds for some turned pose ``w S_k``.
     """
+    if region.symmetry_order == 1:
+        return _in_goal_set_unturned(W, w_hat, region, margin)
+    inside = np.zeros(W.shape[:-1], dtype=bool)
+    for tx, ty, angle in region.symmetry_turns():
+        inside |= _in_goal_set_unturned(turned_poses(W, (tx, ty, angle)), w_hat, region, margin)
+    return inside
+
+
+def turned_poses(W: np.ndarray, turn) -> np.ndarray:
+    """The planar poses ``w S`` (..., 3) of the poses ``w`` of ``W`` composed with ``S = (tx, ty, angle)``
+    (expressed in each pose's own frame): ``p_w + R(theta_w) t``, ``theta_w + angle``."""
+    tx, ty, angle = turn
+    c, s = np.cos(W[..., 2]), np.sin(W[..., 2])
+    return np.stack([W[..., 0] + c * tx - s * ty, W[..., 1] + s * tx + c * ty, W[..., 2] + angle], axis=-1)
+
+
+def _in_goal_set_unturned(W: np.ndarray, w_hat, region: GoalRegion, margin) -> np.ndarray:
     d = grasp_offsets(W, w_hat, region)
     half = (region.x, region.y) if region.symmetric else (region.x, region.y, region.theta)
     u = np.stack([np.maximum(np.abs(dk) + mk, 0.0) / hk for dk, mk, hk in zip(d, margin, half)], -1)

@@ -6,6 +6,11 @@ part ``(dx, dy, dtheta)`` must lie inside the tolerance box, and its out-of-plan
 must be small. For a rotationally symmetric object every rotation of the goal about O's z axis is also a
 goal, so ``dtheta`` is ignored and ``(dx, dy)`` is measured after removing that rotation (it is then the
 displacement of the hand off the object's axis).
+
+An object with an ``n``-fold symmetry (``symmetry_order`` n: the same solid after turning by ``2 pi / n``
+about a vertical axis through ``a`` in O, a Toblerone's triangle) has ``n`` equivalent goal grasps
+``S_k X_OH*``, ``S_k`` the turn by ``2 pi k / n`` about that axis: the object at ``X_WO`` is the object at
+``X_WO S_k``. A grasp is measured against the nearest of them (by the region's own norm).
 """
 
 from __future__ import annotations
@@ -13,6 +18,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from wrt_drake import poses
 
 MAX_TILT_RAD = np.deg2rad(20.0)
 MAX_DZ_M = 0.03
@@ -24,7 +31,8 @@ class GoalRegion:
     half-widths ``x``, ``y`` (m) in the object frame and ``theta`` (rad) about ``center`` (default zero; a
     calibrated goal set ``W_G`` may be lopsided, see :mod:`wrt_drake.task.goal_calibration`), and a ``shape``:
     with ``u_k = |e_k - c_k| / h_k``, ``box`` is ``max_k u_k <= 1``, ``ellipsoid`` is ``sum_k u_k^2 <= 1``,
-    ``diamond`` is ``sum_k u_k <= 1`` (over x, y and, unless ``symmetric``, theta)."""
+    ``diamond`` is ``sum_k u_k <= 1`` (over x, y and, unless ``symmetric``, theta). ``symmetry_order`` ``n``
+    and ``symmetry_axis_xy`` ``a``: the object's discrete symmetry (module docstring; 1: none)."""
 
     X_OH: np.ndarray
     x: float
@@ -33,10 +41,27 @@ class GoalRegion:
     symmetric: bool = False
     center: tuple[float, float, float] = (0.0, 0.0, 0.0)
     shape: str = "box"
+    symmetry_order: int = 1
+    symmetry_axis_xy: tuple[float, float] = (0.0, 0.0)
 
     def __post_init__(self):
         if self.shape not in SHAPE_EXPONENTS:
             raise ValueError(f"goal region shape must be one of {', '.join(SHAPE_EXPONENTS)}, got {self.shape!r}")
+        if self.symmetry_order < 1 or (self.symmetric and self.symmetry_order > 1):
+            raise ValueError(f"symmetry_order must be 1 for a rotationally symmetric object and >= 1 otherwise, "
+                             f"got {self.symmetry_order}")
+
+    def symmetry_turns(self) -> list[tuple[float, float, float]]:
+        """The planar transforms ``S_k = (t_k, 2 pi k / n)``, ``k = 0..n-1``, of the object's symmetry, in O:
+        the turn by ``2 pi k / n`` about the axis through ``a``, so ``t_k = a - R_k a``."""
+        a = np.asarray(self.symmetry_axis_xy, dtype=float)
+        turns = []
+        for k in range(self.symmetry_order):
+            angle = 2.0 * np.pi * k / self.symmetry_order
+            c, s = np.cos(angle), np.sin(angle)
+            t = a - np.array([c * a[0] - s * a[1], s * a[0] + c * a[1]])
+            turns.append((float(t[0]), float(t[1]), float(angle)))
+        return turns
 
     @property
     def exponent(self) -> float:
@@ -72,7 +97,21 @@ class GraspError:
 
 
 def grasp_error(X_OH_actual: np.ndarray, region: GoalRegion) -> GraspError:
-    """The displacement ``X_err = X_OH_actual @ inv(X_OH*)`` as a :class:`GraspError`."""
+    """The displacement ``X_err = X_OH_actual @ inv(X_OH*)`` as a :class:`GraspError`; for an ``n``-fold
+    symmetric object, the one from the nearest equivalent goal: ``X_OH_actual`` seen from the turned object
+    frame, ``S_k^-1 X_OH_actual``, with the ``k`` whose error has the smallest region norm."""
+    if region.symmetry_order == 1:
+        return _grasp_error(X_OH_actual, region)
+    errors = []
+    for tx, ty, angle in region.symmetry_turns():
+        S = np.eye(4)
+        S[:3, :3] = poses.rotation_z(angle)
+        S[:2, 3] = (tx, ty)
+        errors.append(_grasp_error(np.linalg.solve(S, X_OH_actual), region))
+    return min(errors, key=lambda e: region_norm(e, region))
+
+
+def _grasp_error(X_OH_actual: np.ndarray, region: GoalRegion) -> GraspError:
     X_OH_goal = region.X_OH
     R_err = X_OH_actual[:3, :3] @ X_OH_goal[:3, :3].T
     dtheta = float(np.arctan2(R_err[1, 0], R_err[0, 0]))
@@ -88,11 +127,21 @@ def grasp_error(X_OH_actual: np.ndarray, region: GoalRegion) -> GraspError:
     return GraspError(dx=float(d[0]), dy=float(d[1]), dtheta=dtheta, dz=float(p_actual[2] - p_goal[2]), tilt=tilt)
 
 
-def in_goal_region(error: GraspError, region: GoalRegion) -> bool:
-    """Whether a grasp with this error is in ``G``."""
+def _normalised_offsets(error: GraspError, region: GoalRegion) -> np.ndarray:
+    """``u_k = |e_k - c_k| / h_k`` over x, y and (unless ``symmetric``) theta."""
     cx, cy, ct = region.center
     u = [abs(error.dx - cx) / region.x, abs(error.dy - cy) / region.y]
     if not region.symmetric:
         u.append(abs(error.dtheta - ct) / region.theta)
-    planar = bool(inside_shape(np.array(u), region.exponent))
+    return np.array(u)
+
+
+def region_norm(error: GraspError, region: GoalRegion) -> float:
+    """The planar error's norm in the region's shape: at most 1 inside (the ``p``-norm of the ``u_k``)."""
+    return float(np.linalg.norm(_normalised_offsets(error, region), ord=region.exponent))
+
+
+def in_goal_region(error: GraspError, region: GoalRegion) -> bool:
+    """Whether a grasp with this error is in ``G``."""
+    planar = bool(inside_shape(_normalised_offsets(error, region), region.exponent))
     return bool(planar and abs(error.dz) <= MAX_DZ_M and error.tilt <= MAX_TILT_RAD)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from wrt_drake.objects.geometry import object_geometry
 from wrt_drake.objects.spec import ObjectSpec
 from wrt_drake.task.goal import GoalRegion
 from wrt_drake.task.wrt import GOAL, WorldRelativeTrajectory
@@ -32,6 +33,10 @@ def goal_set_region(spec: ObjectSpec) -> GoalRegion:
 def _region(spec: ObjectSpec, tolerance) -> GoalRegion:
     center = getattr(tolerance, "center", None)
     center = (0.0, 0.0, 0.0) if center is None else (center.x_m, center.y_m, float(np.deg2rad(center.theta_deg)))
+    axis = (0.0, 0.0)
+    if spec.symmetry_order > 1:
+        axis = tuple(float(v) for v in object_geometry(spec).symmetry_axis_xy)
     return GoalRegion(X_OH=spec.goal_grasp.X_OH(), x=tolerance.x_m, y=tolerance.y_m,
                       theta=np.deg2rad(tolerance.theta_deg), symmetric=spec.rotational_symmetry, center=center,
-                      shape=getattr(tolerance, "shape", "box"))
+                      shape=getattr(tolerance, "shape", "box"), symmetry_order=spec.symmetry_order,
+                      symmetry_axis_xy=axis)
