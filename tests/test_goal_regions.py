@@ -106,10 +106,10 @@ def test_the_toblerone_turned_by_a_third_about_its_axis_is_grasped_as_at_home(k)
 
     region = goal_region(load_object("toblerone"))
     tx, ty, angle = region.symmetry_turns()[k]
-    true_pose = poses.planar_pose_from_matrix(poses.planar_pose_matrix(tx, ty, angle))   # X_WO S_k, X_WO = I
-    run = execute_wrt(scenario_from_dict({"robot": "floating", "object": "toblerone", "true_pose": {
-        "x_m": float(true_pose[0]), "y_m": float(true_pose[1]), "theta_deg": float(np.rad2deg(true_pose[2]))}}),
-        lift=True)
+    # The estimate X_WO = I (the nominal pose), the object at X_WO S_k.
+    true_pose = {"x_m": tx, "y_m": ty, "theta_deg": float(np.rad2deg(poses.wrap_angle(angle)))}
+    run = execute_wrt(scenario_from_dict({"robot": "floating", "object": "toblerone", "true_pose": true_pose}),
+                      lift=True)
     assert run.success, _describe(run)
     home = _run("floating", "toblerone", (0.0, 0.0, 0.0))
     assert home.success, _describe(home)

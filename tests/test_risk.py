@@ -7,7 +7,7 @@ from wrt_drake import poses
 from wrt_drake.belief.grid import HIGH_UNCERTAINTY, LOW_UNCERTAINTY, Belief, PoseGrid, initial_belief
 from wrt_drake.objects.spec import load_object
 from wrt_drake.planning.procedures import RrgGoal
-from wrt_drake.planning.risk import goal_set, risk
+from wrt_drake.planning.risk import goal_set, in_goal_set, risk
 from wrt_drake.task.goal import grasp_error, in_goal_region
 from wrt_drake.task.library import goal_region, goal_wrt
 
@@ -51,6 +51,29 @@ def test_risk_is_the_mass_outside_the_goal_set_and_falls_with_certainty():
     assert risk(Belief(narrow.grid, turned), region, w_hat=(0.0, 0.0, 0.0)) == 1.0
 
 
+@pytest.mark.parametrize("center, shape", SHAPED)
+def test_the_symmetric_goal_set_agrees_with_the_judge_far_from_the_estimate(center, shape):
+    """For the toblerone the risk's W_G (some w S_k in the plain set) and the judge (the nearest of the three
+    goal grasps) agree on poses near w_hat S_k^-1 for every k, w_hat at any heading; each k lets some in."""
+    from dataclasses import replace
+
+    region = replace(goal_region(load_object("toblerone")), center=center, shape=shape)
+    rng = np.random.default_rng(1)
+    inside_by_turn = [0, 0, 0]
+    for _ in range(10):
+        w_hat = np.array([*rng.normal(0.0, 0.03, 2), rng.uniform(-np.pi, np.pi)])
+        for k, turn in enumerate(region.symmetry_turns()):
+            X_WO_k = poses.planar_pose_matrix(*w_hat) @ np.linalg.inv(poses.planar_pose_matrix(*turn))
+            W = poses.planar_pose_from_matrix(X_WO_k) + rng.normal(0.0, [0.008, 0.008, 0.08], size=(60, 3))
+            mask = in_goal_set(W, w_hat, region)
+            X_hand = poses.planar_pose_matrix(*w_hat) @ region.X_OH
+            judged = [in_goal_region(grasp_error(poses.invert(poses.planar_pose_matrix(*w)) @ X_hand, region), region)
+                      for w in W]
+            assert np.array_equal(mask, judged), (w_hat, k)
+            inside_by_turn[k] += int(mask.sum())
+    assert min(inside_by_turn) > 0, inside_by_turn
+
+
 def test_a_three_fold_symmetric_object_has_three_goal_grasps():
     """The toblerone turned by 120 deg about its centroid is the same solid: a grasp at the goal turned so is
     a goal grasp and a belief all at w S_1 has no risk for the goal WRT at w; turned about O's origin (off
@@ -77,6 +100,8 @@ def test_a_three_fold_symmetric_object_has_three_goal_grasps():
     point[2, 2, 2] = 1.0
     assert risk(Belief(grid, point), region, w_hat=w_hat) == 0.0
     assert risk(Belief(grid, point), plain, w_hat=w_hat) == 1.0
+    with pytest.raises(ValueError, match="overlaps its copies 120 deg away"):
+        replace(region, theta=np.deg2rad(61.0))
 
 
 def test_rrg_goal_grasps_when_the_risk_is_low_and_probes_otherwise():

@@ -35,6 +35,42 @@ def drill_search():
     return _search_for("power_drill")
 
 
+@pytest.mark.parametrize("centre", [(0.0, 0.0, 0.0), (0.06, -0.04, 0.5)])
+@pytest.mark.parametrize("name", ["power_drill", "toblerone"])
+def test_the_search_leaf_is_the_risk_of_the_map_grasp(name, centre):
+    """rho_0 at a leaf, from the search's offset tables, is rho(tau*(w_hat), b) as the decision procedures
+    compute it: on a grid centred anywhere (the tables are by offset), and for the toblerone also with a
+    third of the mass on poses 120 deg from the MAP pose, which its goal grasp grasps as well, though their
+    offset is off the search's lattice. (Depth 0 needs no WRT. The search rounds offsets to its lattice,
+    hence the tolerance.)"""
+    from wrt_drake.planning.risk import risk, turned_poses
+    from wrt_drake.planning.search import LookaheadSearch
+    from wrt_drake.task.library import goal_set_region
+
+    region = goal_set_region(load_object(name))
+    grid = PoseGrid(center=centre, half_extent=(0.03, 0.03, np.pi / 2), shape=(31, 31, 37))
+    search = LookaheadSearch(grid, [], region)
+    cells = grid.poses().reshape(-1, 3)
+    spread = np.array([0.003, 0.003, 0.02])
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        w = np.asarray(centre) + rng.normal(0.0, [0.005, 0.005, 0.1])
+        lumps = [(w, 1.0)]
+        if name == "toblerone":      # the MAP pose at -60 deg, the second lump at +60 deg: 120 deg apart, on
+            w[2] -= np.pi / 3        # the grid, but off the lattice of offsets (+-90 deg)
+            lumps = [(w, 2 / 3), (turned_poses(w[None], region.symmetry_turns()[1])[0], 1 / 3)]
+        p = np.zeros(len(cells))
+        for pose, mass in lumps:
+            d = cells - pose
+            d[:, 2] = (d[:, 2] + np.pi) % (2 * np.pi) - np.pi
+            lump = np.exp(-0.5 * np.sum((d / spread) ** 2, axis=1))
+            p += mass * lump / lump.sum()
+        belief = Belief(grid, p.reshape(grid.shape))
+        expected = risk(belief, region)
+        assert expected < 0.7
+        assert search.search(belief.p, depth=0).value == pytest.approx(expected, abs=0.03), (w, expected)
+
+
 def test_nominal_observations_feel_the_object_where_it_is_and_nothing_where_it_is_not():
     spec = load_object("can")
     sdf = signed_distance_grid(object_geometry(spec))

@@ -32,7 +32,7 @@ def main(args) -> int:
         t = row["goal_tolerance"]
         theta = "any" if t["theta_deg"] is None else f"{t['theta_deg']:.0f} deg"
         if row["symmetry_order"] > 1:
-            theta += f" mod {360 // row['symmetry_order']}"   # the goal repeats every 360/n deg
+            theta += f" mod {360 / row['symmetry_order']:g}"   # the goal repeats every 360/n deg
         tol = f"{t['x_m'] * 100:.1f}/{t['y_m'] * 100:.1f} cm, {theta}"
         summary = row["description"].split(":")[0].split(" (")[0].rstrip(".")
         print(f"{row['name']:<16}{size:<20}{row['mass_kg']:>5.2f}kg  {tol:<26} {summary}")

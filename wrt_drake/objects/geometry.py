@@ -308,7 +308,9 @@ SYMMETRY_SAMPLES = 2000
 def _check_symmetry(mesh: trimesh.Trimesh, order: int, label: str) -> None:
     """Raise ObjectSpecError unless turning the solid by ``360/order`` deg about the vertical axis through its
     centroid maps its surface onto itself: surface samples (fixed seed) turned so must lie on the surface.
-    That is enough: the turn is a rigid motion, so a surface carried into itself is carried onto itself."""
+    That is enough: the turn is a rigid motion, so a surface carried into itself is carried onto itself.
+    Only the solid is checked: collision pieces inside it (the toblerone's three pads, which are placed
+    symmetrically) touch the table only and are the author's to place."""
     points = trimesh.sample.sample_surface(mesh, SYMMETRY_SAMPLES, seed=0)[0]
     axis = np.asarray(mesh.center_mass, dtype=float)
     turn = poses.rotation_z(2.0 * np.pi / order)

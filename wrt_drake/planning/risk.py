@@ -44,8 +44,10 @@ def goal_fraction(grid: PoseGrid, w_hat, region: GoalRegion, samples: int = CELL
     cell widths, ``u = 0..n-1`` on each axis, ``n = samples`` (``samples=1`` is :func:`goal_set`).
 
     Only cells that can reach into ``W_G`` are sampled: moving a pose by ``delta`` within its cell moves the
-    grasp error by at most ``|delta_xy| + (2 |p*| + 2 r + 0.05 m) |delta_theta|`` (``p*`` the goal hand
-    position in O, ``r`` the region's furthest reach ``max(|c_x| + x, |c_y| + y)`` along x or y), so a cell
+    grasp error by at most ``|delta_xy| + (2 |p*| + 2 r + 0.05 m + max_k |t_k|) |delta_theta|`` (``p*`` the
+    goal hand position in O, ``r`` the region's furthest reach ``max(|c_x| + x, |c_y| + y)`` along x or y,
+    ``t_k`` the translations of a symmetric object's turns, which move ``w S_k`` by ``|t_k| |delta_theta|``
+    more than ``w``), so a cell
     whose centre's error moved that much nearer the region's centre on every axis is outside has none of
     its poses inside, and one whose centre's error moved that much further out is inside has all of them
     inside (see :func:`in_goal_set`'s ``margin``).

@@ -24,7 +24,7 @@ import numpy as np
 
 from wrt_drake.belief.grid import PoseGrid
 from wrt_drake.planning.reduction import REST, ReducedObservations
-from wrt_drake.planning.risk import goal_fraction
+from wrt_drake.planning.risk import goal_fraction, turned_poses
 from wrt_drake.task.goal import GoalRegion
 from wrt_drake.task.wrt import WorldRelativeTrajectory
 
@@ -60,9 +60,12 @@ class OffsetIndex:
 
     def of(self, w_hat, support: np.ndarray | None = None) -> np.ndarray:
         """Flat offset index of each cell (or of the cells in ``support``), -1 outside the offset grid."""
+        return self.of_poses(w_hat, self.cells if support is None else self.cells[support])
+
+    def of_poses(self, w_hat, cells: np.ndarray) -> np.ndarray:
+        """Flat offset index of the poses ``cells`` (n, 3) from ``w_hat``, -1 outside the offset grid."""
         xh, yh, th = w_hat
         c, s = np.cos(th), np.sin(th)
-        cells = self.cells if support is None else self.cells[support]
         dx, dy = cells[:, 0] - xh, cells[:, 1] - yh
         ox, oy = c * dx + s * dy, -s * dx + c * dy
         ot = (cells[:, 2] - th + np.pi) % (2 * np.pi) - np.pi
@@ -97,18 +100,30 @@ class LookaheadSearch:
         self.feasible = feasible
         self.com_O = np.zeros(3) if com_O is None else np.asarray(com_O, dtype=float)
         self.index = OffsetIndex(grid)
-        centre = np.zeros(3)
-        # |w ∩ W_G| / |w| by offset from w_hat, with a last entry 0 for offsets off the grid (index -1).
-        self._goal_offsets = np.append(goal_fraction(grid, centre, region).ravel(), 0.0)
+        # |w ∩ W_G| / |w| by offset from w_hat (the lattice centred on zero offset), with a last entry 0 for
+        # offsets off the lattice (index -1).
+        lattice = PoseGrid(center=(0.0, 0.0, 0.0), half_extent=grid.half_extent, shape=grid.shape)
+        self._goal_offsets = np.append(goal_fraction(lattice, np.zeros(3), region).ravel(), 0.0)
+        # An n-fold symmetric object's other goal sets lie 360/n deg away, off the lattice: a cell w counts
+        # with the turned pose w S_k whose offset is in W_G (the copies do not overlap, so the most is the sum).
+        self._turns = region.symmetry_turns()[1:]
         self._labels = [np.append(a.observations.labels, REST) for a in actions]   # index -1 -> REST
         self.nodes = 0
 
-    def leaf_value(self, p: np.ndarray, offsets: np.ndarray) -> float:
-        """``rho_0``: the mass outside ``W_G`` of the MAP pose (or the entropy) of the sparse belief ``p``."""
+    def leaf_value(self, p: np.ndarray, offsets: np.ndarray, support: np.ndarray | None = None) -> float:
+        """``rho_0``: the mass outside ``W_G`` of the MAP pose (or the entropy) of the sparse belief ``p``
+        (on the cells ``support``, whose ``offsets`` from the MAP pose are given; for a symmetric object the
+        cells are needed too, to turn them)."""
         if self.leaf == "entropy":
             q = p[p > 0]
             return float(-(q * np.log(q)).sum())
         inside = self._goal_offsets[offsets]
+        if self._turns:
+            cells = self.index.cells[support]
+            w_hat = cells[int(np.argmax(p))]
+            for turn in self._turns:
+                turned = self.index.of_poses(w_hat, turned_poses(cells, turn))
+                inside = np.maximum(inside, self._goal_offsets[turned])
         return max(0.0, float(1.0 - p @ inside))
 
     def goal_feasible_at(self, support: np.ndarray, p: np.ndarray) -> bool:
@@ -173,7 +188,7 @@ class LookaheadSearch:
         if depth == 0:
             if self.leaf == "risk" and not self.goal_feasible_at(support, p):
                 return 1.0, -1, []
-            return self.leaf_value(p, offsets), -1, []
+            return self.leaf_value(p, offsets, support), -1, []
         values = []
         for action, labels in zip(self.actions, self._labels):
             obs = labels[offsets]

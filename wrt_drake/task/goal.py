@@ -50,6 +50,9 @@ class GoalRegion:
         if self.symmetry_order < 1 or (self.symmetric and self.symmetry_order > 1):
             raise ValueError(f"symmetry_order must be 1 for a rotationally symmetric object and >= 1 otherwise, "
                              f"got {self.symmetry_order}")
+        if self.symmetry_order > 1 and abs(self.center[2]) + self.theta >= np.pi / self.symmetry_order:
+            raise ValueError(f"a goal region of +-{np.rad2deg(self.theta):.1f} deg about {np.rad2deg(self.center[2]):.1f}"
+                             f" deg overlaps its copies {360 / self.symmetry_order:g} deg away")
 
     def symmetry_turns(self) -> list[tuple[float, float, float]]:
         """The planar transforms ``S_k = (t_k, 2 pi k / n)``, ``k = 0..n-1``, of the object's symmetry, in O:
