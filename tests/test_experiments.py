@@ -433,6 +433,9 @@ def test_the_quick_campaign_runs_end_to_end_with_its_figures(tmp_path):
     for name in ("success_low.png", "tradeoff_can_low.png", "selection_time.png", "summary.json"):
         assert (out / "figures" / name).stat().st_size > 1000
     assert "wrote" in stdout and "Clopper-Pearson" in stdout
+    summary = (out / "figures" / "summary.md").read_text()
+    assert "| can |" in summary and "**low, rrg-goal, at least 90 %**" in summary   # the claim it has data for
+    assert "rrg-info:2" not in summary and "paper: low rrg-goal >= 90%" in stdout
     # `wrt-drake figures DIR` draws the same from the folder.
     again = subprocess.run([sys.executable, "-m", "wrt_drake.cli", "figures", str(out), "--into", str(tmp_path / "f")],
                            capture_output=True, text=True, timeout=120)

@@ -13,6 +13,9 @@ Draw the charts of a campaign from DIR/results.jsonl into DIR/figures (or --into
   risk_calibration.png         observed failure rate of the final grasps against their predicted risk
   bumps.png                    how often probes moved each object, against the transition model
   summary.json                 the tables plotted
+  summary.md                   the tables in Markdown, and the paper's claims judged on them (met: on the
+                               claimed side of the bar; short: not, but the 90% interval reaches it;
+                               missed: the whole interval is on the wrong side)
 Success rates carry two-sided 90% Clopper-Pearson (exact binomial) confidence intervals. The figures can be
 drawn at any time, also while the campaign is still running."""
 
@@ -34,6 +37,7 @@ def add_parser(commands) -> argparse.ArgumentParser:
 def draw_and_report(out_dir, into=None, out=None) -> dict:
     """Draw the figures and print the success table and the files written."""
     from wrt_drake.experiments.figures import make_figures
+    from wrt_drake.experiments.paper_bar import check_success_claims
 
     out = out or sys.stdout
     made = make_figures(out_dir, into)
@@ -48,6 +52,13 @@ def draw_and_report(out_dir, into=None, out=None) -> dict:
     for row in tables["selection_time"]:
         print(f"  first-action selection: {row['policy']} D={row['depth']}: median {row['first_median_s']:.3f} s "
               f"over {row['episodes']} episode(s)", file=out)
+    for check in check_success_claims(tables["success"]):
+        claim, counts = check["claim"], check["counts"]
+        off = [f"{e['object']} ({e['verdict']}, {100 * e['success_rate']:.1f}%)" for e in check["objects"]
+               if e["verdict"] != "met"]
+        print(f"  paper: {claim.level} {claim.strategy} {'>=' if claim.above else '<='} {100 * claim.bar:.0f}%: "
+              f"{counts['met']} of {len(check['objects'])} objects met" + (f"; not: {', '.join(off)}" if off else ""),
+              file=out)
     for path in made["files"]:
         print(f"wrote {path}", file=out)
     return made

@@ -8,7 +8,9 @@
 - ``risk_calibration.png``: observed failure rate of the final grasps against their predicted risk;
 - ``bumps.png``: how often and how far the probes really moved each object, against the transition
   model's ``p_bump`` and ``sigma_stay`` (from the true poses every step records);
-- ``summary.json``: the tables plotted (see :mod:`wrt_drake.experiments.stats`), with the interval method.
+- ``summary.json``: the tables plotted (see :mod:`wrt_drake.experiments.stats`), with the interval method;
+- ``summary.md``: the same tables in Markdown, with the paper's claims judged on them
+  (:mod:`wrt_drake.experiments.paper_bar`).
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from wrt_drake.cache import atomic_write_text
+from wrt_drake.experiments.paper_bar import summary_markdown
 from wrt_drake.experiments.results import read_results, results_path
 from wrt_drake.belief.transition import POSE_METRIC_M_PER_RAD, BumpModel
 from wrt_drake.experiments.stats import (CONFIDENCE, INTERVAL_METHOD, bump_table, risk_calibration_table,
@@ -243,4 +246,5 @@ def make_figures(out_dir, figures_dir=None, log=None) -> dict:
               "tradeoff": tradeoffs, "selection_time": timing, "risk_calibration": calibration,
               "bumps": bumps}
     atomic_write_text(folder / "summary.json", json.dumps(tables, indent=2, allow_nan=True) + "\n")
+    atomic_write_text(folder / "summary.md", summary_markdown(tables))
     return {"files": files, "tables": tables, "problems": read.problems(), "folder": folder}
