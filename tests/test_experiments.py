@@ -233,6 +233,37 @@ def test_an_exception_inside_a_trial_is_recorded_as_an_error(tmp_path):
     assert record["trial_id"] == "no_such_object/low/open-loop/t0.9/floating/0" and "traceback" in record
 
 
+def test_a_record_names_the_commit_that_made_it(tmp_path):
+    """Every record carries the package version and the git commit of the checkout (+dirty when tracked files
+    were changed), so a campaign resumed across commits says which commit ran which trial."""
+    from wrt_drake.experiments.trial import git_commit
+
+    trial = Campaign(objects=("can",), strategies=("open-loop",), trials=1).expand()[0].to_dict()
+    record = run_trial(trial | {"object": "no_such_object"})      # an error record: cheap, and also stamped
+    root = Path(__file__).resolve().parents[1]
+    head = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True)
+    expected = head.stdout.strip() if head.returncode == 0 else None
+    commit = record["code"]["commit"]
+    assert (commit.split("+")[0] if commit else None) == expected and record["code"]["version"]
+    # A repository of its own: clean, then with a tracked file changed, then not a repository at all.
+    repo = tmp_path / "repo"
+    repo.mkdir()
+    def git(*args):
+        subprocess.run(["git", "-C", str(repo), *args], check=True, capture_output=True)
+    git("init", "-q")
+    (repo / "a.txt").write_text("one")
+    git("add", "a.txt")
+    git("-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "one")
+    first = git_commit(repo)
+    assert len(first) == 40 and "+" not in first
+    (repo / "a.txt").write_text("two")
+    assert git_commit(repo) == first + "+dirty"
+    (repo / "b.txt").write_text("untracked files do not count")
+    git("checkout", "-q", "a.txt")
+    assert git_commit(repo) == first
+    assert git_commit(tmp_path / "not_a_repo") is None
+
+
 # ---- figures --------------------------------------------------------------------------------------------------
 
 def _exact_interval(k, n, confidence=0.90):
@@ -436,6 +467,8 @@ def test_the_quick_campaign_runs_end_to_end_with_its_figures(tmp_path):
     summary = (out / "figures" / "summary.md").read_text()
     assert "| can |" in summary and "**low, rrg-goal, at least 90 %**" in summary   # the claim it has data for
     assert "rrg-info:2" not in summary and "paper: low rrg-goal >= 90%" in stdout
+    assert {r["code"]["commit"] for r in records} == {records[0]["code"]["commit"]}      # one run, one commit
+    assert f"Records: 12 by {records[0]['code']['commit'] or 'an unrecorded commit'}." in summary
     # `wrt-drake figures DIR` draws the same from the folder.
     again = subprocess.run([sys.executable, "-m", "wrt_drake.cli", "figures", str(out), "--into", str(tmp_path / "f")],
                            capture_output=True, text=True, timeout=120)

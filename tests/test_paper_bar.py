@@ -66,7 +66,10 @@ def test_the_markdown_summary_lists_tables_claims_and_the_drills_tradeoff():
     tradeoff = _tradeoff("rrg-info:1", [(0.5, 24, 3.0), (0.9, 37, 7.0)]) + \
         _tradeoff("rrg-info:2", [(0.5, 30, 2.5), (0.9, 38, 4.0)])
     text = summary_markdown({"interval": "90% two-sided Clopper-Pearson", "success": success,
-                             "tradeoff": {"power_drill/high": tradeoff, "can/low": tradeoff[:1]}})
+                             "tradeoff": {"power_drill/high": tradeoff, "can/low": tradeoff[:1]},
+                             "code": [{"version": "0.1.0", "commit": "abc", "records": 150},
+                                      {"version": None, "commit": None, "records": 50}]})
+    assert "Records: 150 by abc; 50 by an unrecorded commit." in text
     lower, upper = clopper_pearson(80, 100)
     assert f"| cup | 80 % [{100 * lower:.0f}, {100 * upper:.0f}], 5.0, n=100 |" in text
     assert "| **all** | 180/200 (90.0 %) |" in text

@@ -215,6 +215,17 @@ def bump_chart(rows: list[dict], path: Path, model: BumpModel = BumpModel()) -> 
     return path
 
 
+def code_table(records) -> list[dict]:
+    """Which code made the records: one row per (version, commit) with its number of records (records from
+    before the stamp was recorded count as commit None)."""
+    counts: dict[tuple, int] = {}
+    for record in records:
+        code = record.get("code") or {}
+        key = (code.get("version"), code.get("commit"))
+        counts[key] = counts.get(key, 0) + 1
+    return [{"version": v, "commit": c, "records": n} for (v, c), n in counts.items()]
+
+
 def make_figures(out_dir, figures_dir=None, log=None) -> dict:
     """Draw every figure the records of ``out_dir/results.jsonl`` allow into ``figures_dir`` (default
     ``out_dir/figures``). Returns ``{"files": [paths], "tables": {...}, "problems": [...]}``."""
@@ -244,7 +255,7 @@ def make_figures(out_dir, figures_dir=None, log=None) -> dict:
     files.append(bump_chart(bumps, folder / "bumps.png"))
     tables = {"interval": f"{int(CONFIDENCE * 100)}% two-sided {INTERVAL_METHOD}", "success": success,
               "tradeoff": tradeoffs, "selection_time": timing, "risk_calibration": calibration,
-              "bumps": bumps}
+              "bumps": bumps, "code": code_table(records)}
     atomic_write_text(folder / "summary.json", json.dumps(tables, indent=2, allow_nan=True) + "\n")
     atomic_write_text(folder / "summary.md", summary_markdown(tables))
     return {"files": files, "tables": tables, "problems": read.problems(), "folder": folder}

@@ -194,6 +194,10 @@ def tradeoff_markdown(name: str, rows: list[dict], claims: bool) -> list[str]:
 def summary_markdown(tables: dict) -> str:
     """``summary.md``: the success tables, the paper's claims judged on them, and the trade-off tables."""
     lines = ["# Campaign summary", "", f"Intervals: {tables['interval']}.", ""]
+    code = tables.get("code") or []
+    if code:
+        made = "; ".join(f"{row['records']} by {row['commit'] or 'an unrecorded commit'}" for row in code)
+        lines += [f"Records: {made}.", ""]
     lines += success_markdown(tables["success"])
     checks = check_success_claims(tables["success"])
     if checks:

@@ -14,7 +14,10 @@ The record (units SI, angles in the names' units):
   true_pose_before, true_pose_after: [x_m, y_m, theta_rad] (the object around that action), outcome?}``;
 - ``grasp_error`` (``dx, dy`` m, ``dtheta`` rad, ``dz`` m, ``tilt`` rad, or None), ``in_goal_region``,
   ``lifted``, ``notes``;
-- ``wall_time_s``: the whole trial's wall time (s), ``host``, ``pid``, ``finished_at`` (UTC, ISO 8601).
+- ``wall_time_s``: the whole trial's wall time (s), ``host``, ``pid``, ``finished_at`` (UTC, ISO 8601);
+- ``code``: what ran it, ``{version, commit}``: the package's version and, from a git checkout, the commit
+  (with ``+dirty`` when tracked files differ from it; None outside git), so a folder whose records were
+  made by several commits (a resumed campaign) says which made which.
 
 An exception inside a trial becomes a failed record with ``status = "error"``, so one bad trial does not
 stop a campaign; bad campaign *input* is refused earlier, by :meth:`Campaign.validated`.
@@ -22,10 +25,13 @@ stop a campaign; bad campaign *input* is refused earlier, by :meth:`Campaign.val
 
 from __future__ import annotations
 
+import functools
 import os
 import socket
+import subprocess
 import time
 import traceback
+from pathlib import Path
 
 import numpy as np
 
@@ -87,9 +93,34 @@ def identity_fields(trial: Trial) -> dict:
     return trial.to_dict() | {"policy": trial.policy, "depth": trial.depth}
 
 
+@functools.lru_cache(maxsize=1)
+def code_version() -> dict:
+    """``{version, commit}`` of the code this process runs (see the module docstring); asked of git once."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        package = version("wrt-drake")
+    except PackageNotFoundError:
+        package = None
+    return {"version": package, "commit": git_commit(Path(__file__).resolve().parents[2])}
+
+
+def git_commit(root: Path) -> str | None:
+    """The commit checked out at ``root``, ``+dirty`` if tracked files differ from it; None if ``root`` is not
+    in a git checkout (or git is missing)."""
+    def git(*args):
+        return subprocess.run(["git", "-C", str(root), *args], capture_output=True, text=True, timeout=10,
+                              check=True).stdout.strip()
+    try:
+        commit = git("rev-parse", "HEAD")
+        return commit + "+dirty" if git("status", "--porcelain", "--untracked-files=no") else commit
+    except (OSError, subprocess.SubprocessError):
+        return None
+
+
 def finish(record: dict, start: float) -> dict:
     record.update(wall_time_s=time.perf_counter() - start, host=socket.gethostname(), pid=os.getpid(),
-                  finished_at=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()))
+                  finished_at=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), code=code_version())
     return plain(record)
 
 
