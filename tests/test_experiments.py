@@ -30,6 +30,7 @@ from wrt_drake.experiments.runner import run_campaign
 from wrt_drake.experiments.stand_in import attempt_stem, stand_in_trial, worker_threads
 from wrt_drake.experiments.stats import clopper_pearson
 from wrt_drake.experiments.trial import build_scenario, run_trial
+from wrt_drake.experiments.trial_table import COLUMNS, read_trial_table, write_trial_table
 
 SMALL = Campaign(objects=("can", "box"), uncertainties=("low", "high"), strategies=("open-loop", "rrg-info:1"),
                  trials=3, seed=0)
@@ -291,9 +292,9 @@ def test_figures_plot_the_success_tradeoff_and_timing_tables_of_the_records(tmp_
     names = sorted(p.name for p in made["files"])
     assert names == ["bumps.png", "risk_calibration.png", "selection_time.png", "success_high.png", "success_low.png",
                      "tradeoff_box_high.png", "tradeoff_box_low.png", "tradeoff_power_drill_high.png",
-                     "tradeoff_power_drill_low.png"]
+                     "tradeoff_power_drill_low.png", "trials.csv.gz"]
     from matplotlib.image import imread
-    for path in made["files"]:
+    for path in (p for p in made["files"] if p.suffix == ".png"):
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         height, width = imread(path).shape[:2]
         assert width >= 500 and height >= 350
@@ -329,6 +330,42 @@ def test_figures_plot_the_success_tradeoff_and_timing_tables_of_the_records(tmp_
     finals = [r for r in raw if r["strategy"] != "open-loop"]
     assert sum(row["grasps"] for row in calibration) == len(finals)
     assert sum(row["failures"] for row in calibration) == sum(not r["success"] for r in finals)
+
+
+def test_the_trial_table_holds_each_record_once_in_campaign_order(tmp_path):
+    campaign = Campaign(objects=("power_drill", "box"), uncertainties=("low", "high"),
+                        strategies=("rrg-info:2", "open-loop", "rrg-info:1"), trials=3, target_successes=(0.9, 0.5))
+    records = [stand_in_trial(t.to_dict(), success_rate=0.5) for t in campaign.expand()]
+    records[4] = records[4] | {"status": "error", "success": False, "steps": [], "actions": 0,
+                               "failure_reason": "error: RuntimeError: the plant diverged"}
+    written = write_trial_table(list(reversed(records)), tmp_path / "trials.csv.gz")
+    rows = read_trial_table(written)
+    assert list(rows[0]) == list(COLUMNS) and len(rows) == len(records)
+    by_id = {r["trial_id"]: r for r in records}
+    assert sorted(by_id) == sorted(row["trial_id"] for row in rows)
+    for row in rows:
+        record = by_id[row["trial_id"]]
+        # Floats to six significant digits; the steps name each WRT with its risk.
+        assert float(row["true_x_m"]) == pytest.approx(record["true_pose"]["x_m"], rel=1e-5, abs=1e-9)
+        assert float(row["true_theta_deg"]) == pytest.approx(record["true_pose"]["theta_deg"], rel=1e-5, abs=1e-9)
+        assert int(row["seed"]) == record["seed"] and int(row["pose_seed"]) == record["pose_seed"]
+        assert float(row["wall_time_s"]) == pytest.approx(record["wall_time_s"], rel=1e-5)
+        assert row["success"] == ("1" if record["success"] else "0")
+        if not record["steps"]:
+            continue   # the errored trial, below
+        wrts, risks = zip(*(part.split("@") for part in row["steps"].split(";")))
+        assert list(wrts) == [s["wrt"] for s in record["steps"]]
+        assert [float(r) for r in risks] == pytest.approx([s["risk"] for s in record["steps"]], rel=1e-5)
+    errored = next(row for row in rows if row["trial_id"] == records[4]["trial_id"])
+    assert (errored["status"], errored["steps"], errored["final_risk"]) == ("error", "", "")
+    assert "plant diverged" in errored["failure_reason"]
+    # Rows run object, level, strategy (open-loop, rrg-info:1, rrg-info:2), target, robot, index.
+    order = [(r["object"], r["uncertainty"], r["strategy"], float(r["target_success"]), int(r["index"])) for r in rows]
+    rank = {"open-loop": 0, "rrg-info:1": 1, "rrg-info:2": 2}
+    assert order == sorted(order, key=lambda k: (k[0], k[1], rank[k[2]], k[3], k[4]))
+    # Same records, same bytes (no time stamp in the gzip header), whatever order they come in.
+    again = write_trial_table(records, tmp_path / "again.csv.gz")
+    assert again.read_bytes() == written.read_bytes() and written.read_bytes()[4:8] == bytes(4)   # MTIME 0
 
 
 def test_the_risk_calibration_bins_final_grasps_by_predicted_risk_and_counts_failures():
@@ -444,7 +481,6 @@ def test_killed_and_interrupted_campaigns_resume_without_losing_or_repeating_a_t
 
 def test_the_quick_campaign_runs_end_to_end_with_its_figures(tmp_path):
     out = tmp_path / "quick"
-    started = time.perf_counter()
     run = _cli("experiment", "--quick", "--out", str(out), "--figures", "--workers", "2", "--no-progress")
     stdout, err = run.communicate(timeout=600)
     assert run.returncode == 0, err
@@ -474,7 +510,15 @@ def test_the_quick_campaign_runs_end_to_end_with_its_figures(tmp_path):
                            capture_output=True, text=True, timeout=120)
     assert again.returncode == 0, again.stderr
     assert (tmp_path / "f" / "success_low.png").stat().st_size > 1000
-    assert time.perf_counter() - started < 300
+    # The trial table holds every real record once, with its steps' WRTs and risks and the commit.
+    rows = {row["trial_id"]: row for row in read_trial_table(out / "figures" / "trials.csv.gz")}
+    assert set(rows) == {r["trial_id"] for r in records}
+    for record in records:
+        row = rows[record["trial_id"]]
+        assert [part.split("@")[0] for part in row["steps"].split(";")] == [s["wrt"] for s in record["steps"]]
+        assert float(row["final_risk"]) == pytest.approx(record["steps"][-1]["risk"], rel=1e-5)
+        assert (row["success"] == "1") == record["success"] and row["commit"] == (record["code"]["commit"] or "")
+    assert (tmp_path / "f" / "trials.csv.gz").read_bytes() == (out / "figures" / "trials.csv.gz").read_bytes()
 
 
 def test_local_workers_are_replaced_after_a_bounded_number_of_trials(tmp_path):

@@ -10,7 +10,9 @@
   model's ``p_bump`` and ``sigma_stay`` (from the true poses every step records);
 - ``summary.json``: the tables plotted (see :mod:`wrt_drake.experiments.stats`), with the interval method;
 - ``summary.md``: the same tables in Markdown, with the paper's claims judged on them
-  (:mod:`wrt_drake.experiments.paper_bar`).
+  (:mod:`wrt_drake.experiments.paper_bar`);
+- ``trials.csv.gz``: one row per trial (identity, seeds, true pose, WRT and risk per step, outcome, wall
+  time, commit; :mod:`wrt_drake.experiments.trial_table`), small enough to commit beside the figures.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ import numpy as np
 from wrt_drake.cache import atomic_write_text
 from wrt_drake.experiments.paper_bar import summary_markdown
 from wrt_drake.experiments.results import read_results, results_path
+from wrt_drake.experiments.trial_table import write_trial_table
 from wrt_drake.belief.transition import POSE_METRIC_M_PER_RAD, BumpModel
 from wrt_drake.experiments.stats import (CONFIDENCE, INTERVAL_METHOD, bump_table, risk_calibration_table,
                                          selection_time_table, strategy_sort_key, success_table, tradeoff_cells,
@@ -258,4 +261,5 @@ def make_figures(out_dir, figures_dir=None, log=None) -> dict:
               "bumps": bumps, "code": code_table(records)}
     atomic_write_text(folder / "summary.json", json.dumps(tables, indent=2, allow_nan=True) + "\n")
     atomic_write_text(folder / "summary.md", summary_markdown(tables))
+    files.append(write_trial_table(records, folder / "trials.csv.gz"))
     return {"files": files, "tables": tables, "problems": read.problems(), "folder": folder}
