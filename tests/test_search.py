@@ -111,6 +111,33 @@ def test_deeper_search_never_has_a_higher_root_risk(which, box_search, drill_sea
         assert depth2 <= depth1 + 1e-9
 
 
+def test_root_ties_are_broken_by_the_shallower_lookahead(drill_search):
+    """From the drill's broad prior a depth-3 search finds every WRT reaching the leaf risk's floor: the
+    values tie, and the first WRT (the goal) used to win by its place in the list. The tie is now broken by
+    the depth-2 values, and a tie there by the depth-1 values; ``allowed`` limits the choice."""
+    from wrt_drake.planning.search import TIE_TOLERANCE
+
+    _, search = drill_search
+    prior = Belief.gaussian(GRID, SIGMA)
+    deep, shallow = search.search(prior.p, 3), search.search(prior.p, 2)
+    assert max(deep.values) - min(deep.values) <= TIE_TOLERANCE          # every WRT ties at depth 3
+    assert deep.choice == int(np.argmin(shallow.values)) != 0            # the best at depth 2, not the goal
+    assert deep.tiebreak[0][0] == 2 and deep.tiebreak[0][1] == pytest.approx(dict(enumerate(shallow.values)))
+    assert deep.value == deep.values[deep.choice]
+    # Only the goal and the first information WRT allowed: the better of the two at depth 2.
+    limited = search.search(prior.p, 3, allowed=[0, 1])
+    assert limited.choice == int(np.argmin(shallow.values[:2]))
+    # A tie at depth 2 (two WRTs at the floor) is broken at depth 1, among the tied ones only.
+    belief = Belief.gaussian(GRID, SIGMA / 2, mean=(0.01, -0.01, 0.1))
+    two, one = search.search(belief.p, 2), search.search(belief.p, 1)
+    tied = [j for j, v in enumerate(two.values) if v <= min(two.values) + TIE_TOLERANCE]
+    assert len(tied) >= 2 and len(tied) < len(two.values)
+    assert two.choice == min(tied, key=lambda j: one.values[j])
+    assert set(two.tiebreak[0][1]) == set(tied)
+    with pytest.raises(ValueError, match="no WRT is allowed"):
+        search.search(prior.p, 1, allowed=[])
+
+
 def test_on_the_long_box_an_end_touch_is_chosen_when_only_x_is_unknown(box_search):
     spec, search = box_search
     # y and theta known, x (the long axis) uncertain: the goal grasp in the middle cannot tell x.

@@ -146,14 +146,18 @@ class RrgInfo:
         if final is not None:  # confident, but the arm cannot execute the goal grasp here: re-orient first
             rho = final.risk
         search = self.search_for(belief.grid)
-        result = search.search(belief.p, self.depth, grid=belief.grid)
         allowed = [j for j, a in enumerate(search.actions) if a.wrt.name not in exclude]
         if not allowed:
             return Decision(self.goal, w_hat, final=True, risk=rho, reason="no executable WRT left: goal grasp")
-        wrt = search.actions[min(allowed, key=lambda j: result.values[j])].wrt
+        result = search.search(belief.p, self.depth, grid=belief.grid, allowed=allowed)
+        wrt = search.actions[result.choice].wrt
         values = ", ".join(f"{a.wrt.name} {v:.3f}" for a, v in zip(search.actions, result.values))
         why = f"risk {rho:.3f} >= {self.delta:.3f}" if feasible else "the goal grasp is out of reach at the MAP pose"
-        return Decision(wrt, w_hat, final=False, risk=rho, reason=f"{why}; depth-{self.depth} values: {values}")
+        ties = "".join(f"; tied, depth-{d} values: " + ", ".join(f"{search.actions[j].wrt.name} {v:.4f}"
+                                                                for j, v in by.items())
+                       for d, by in result.tiebreak)
+        return Decision(wrt, w_hat, final=False, risk=rho,
+                        reason=f"{why}; depth-{self.depth} values: {values}{ties}")
 
 
 def prepare_search(wrts, sdf, grid, sigma, region, leaf: str = "risk", feasible=None, com_O=None):

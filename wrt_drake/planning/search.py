@@ -12,6 +12,10 @@ Belief-dependent clustering, at the root only: observations leading to beliefs w
 agree within ``variance_tolerance`` in every dimension are merged into one branch. The entropy variant puts
 ``H(b)`` instead of the risk at the leaves.
 
+Ties at the root: WRTs whose ``rho_D`` is the least (to :data:`TIE_TOLERANCE`) are told apart by
+``rho_{D-1}``, then ``rho_{D-2}``, ..., ``rho_1``: the leaf risk has a floor, and a deep search from a broad
+belief finds every WRT reaching it (see :meth:`LookaheadSearch._break_ties`).
+
 Everything is indexed by the offset of each cell from the node's MAP pose, computed once per node and
 shared by all WRTs: labels and the goal set ``W_G`` are then gathers from per-WRT (and per-object) tables.
 """
@@ -27,6 +31,11 @@ from wrt_drake.planning.reduction import REST, ReducedObservations
 from wrt_drake.planning.risk import goal_fraction, turned_poses
 from wrt_drake.task.goal import GoalRegion
 from wrt_drake.task.wrt import WorldRelativeTrajectory
+
+
+#: Root values within this of the least are a tie (:meth:`LookaheadSearch._break_ties`): exact ties up to
+#: the rounding of the expectation's sums.
+TIE_TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -45,6 +54,8 @@ class SearchResult:
     value: float
     values: list
     nodes: int = 0
+    #: ``[(d, {j: rho_d}), ...]``: the shallower values that broke a tie at the root (empty when none did).
+    tiebreak: list = field(default_factory=list)
 
 
 @dataclass
@@ -189,35 +200,63 @@ class LookaheadSearch:
             if self.leaf == "risk" and not self.goal_feasible_at(support, p):
                 return 1.0, -1, []
             return self.leaf_value(p, offsets, support), -1, []
-        values = []
-        for action, labels in zip(self.actions, self._labels):
-            obs = labels[offsets]
-            if root and self.variance_tolerance > 0:
-                obs = self._merge_by_variance(support, p, obs)
-            seen = obs >= 0
-            probs = np.bincount(obs[seen], weights=p[seen]) if seen.any() else np.zeros(0)
-            order = np.argsort(probs)[::-1]
-            chosen, total = [], 0.0
-            for c in order:
-                if probs[c] <= 0:
-                    break
-                chosen.append(c)
-                total += probs[c]
-                if total >= self.coverage * probs.sum():
-                    break
-            if not chosen:      # nothing predicted (all offsets pruned): the WRT is uninformative here
-                values.append(self.value(support, p, depth - 1)[0])
-                continue
-            expected = 0.0
-            for c in chosen:
-                keep = obs == c
-                child_support, child = support[keep], p[keep] / p[keep].sum()
-                if action.wrt.kind == "reorient":
-                    child_support, child = self._turned(child_support, child, action.wrt.reorientation_angle)
-                expected += probs[c] / total * self.value(child_support, child, depth - 1)[0]
-            values.append(expected)
+        values = [self.action_value(j, support, p, offsets, depth, root) for j in range(len(self.actions))]
         best = int(np.argmin(values))
         return values[best], best, values
+
+    def action_value(self, j: int, support: np.ndarray, p: np.ndarray, offsets: np.ndarray, depth: int,
+                     root: bool = False) -> float:
+        """``sum_o Pr(o | b, tau_j(b)) rho_{depth-1}(SE(b, o, tau_j(b)))`` for WRT ``j`` (``depth >= 1``)."""
+        action = self.actions[j]
+        obs = self._labels[j][offsets]
+        if root and self.variance_tolerance > 0:
+            obs = self._merge_by_variance(support, p, obs)
+        seen = obs >= 0
+        probs = np.bincount(obs[seen], weights=p[seen]) if seen.any() else np.zeros(0)
+        order = np.argsort(probs)[::-1]
+        chosen, total = [], 0.0
+        for c in order:
+            if probs[c] <= 0:
+                break
+            chosen.append(c)
+            total += probs[c]
+            if total >= self.coverage * probs.sum():
+                break
+        if not chosen:      # nothing predicted (all offsets pruned): the WRT is uninformative here
+            return self.value(support, p, depth - 1)[0]
+        expected = 0.0
+        for c in chosen:
+            keep = obs == c
+            child_support, child = support[keep], p[keep] / p[keep].sum()
+            if action.wrt.kind == "reorient":
+                child_support, child = self._turned(child_support, child, action.wrt.reorientation_angle)
+            expected += probs[c] / total * self.value(child_support, child, depth - 1)[0]
+        return expected
+
+    def _break_ties(self, support: np.ndarray, p: np.ndarray, depth: int, values: list, candidates) -> tuple:
+        """The root's choice among ``candidates``: least ``rho_depth``; WRTs within :data:`TIE_TOLERANCE` of
+        it are told apart by ``rho_{depth-1}``, then ``rho_{depth-2}``, ... down to ``rho_1``; the first
+        (in WRT order) of those still tied. Returns ``(choice, [(d, {j: rho_d}), ...])``, the depths used.
+
+        Why: the leaf risk has a floor (a belief on one cell keeps the mass of that cell outside ``W_G``), and
+        from a broad belief a deep search finds that every WRT can reach it within ``depth`` steps, so their
+        values tie exactly and the first WRT, the goal, would win by its place in the list (measured on the
+        drill at depth 3: 97 of 205 decisions tied, the goal chosen in 83). The shallower value says which
+        WRT gets there sooner."""
+        tied = list(candidates)
+        used = []
+        for d in range(depth, 0, -1):
+            if d == depth:
+                by = {j: values[j] for j in tied}
+            else:
+                offsets = self.index.of(self.index.cells[support[int(np.argmax(p))]], support)
+                by = {j: self.action_value(j, support, p, offsets, d, root=True) for j in tied}
+                used.append((d, by))
+            least = min(by.values())
+            tied = [j for j in tied if by[j] <= least + TIE_TOLERANCE]
+            if len(tied) == 1:
+                break
+        return tied[0], used
 
     def on_lattice(self, grid: PoseGrid) -> bool:
         """Whether ``grid`` has this search's lattice (shape and cell sizes; its centre may differ)."""
@@ -234,9 +273,11 @@ class LookaheadSearch:
                              f"the belief's grid has cells of {grid.spacing} (shape {grid.shape})")
         self.grid, self.index = grid, OffsetIndex(grid)
 
-    def search(self, p: np.ndarray, depth: int, grid: PoseGrid | None = None) -> SearchResult:
+    def search(self, p: np.ndarray, depth: int, grid: PoseGrid | None = None, allowed=None) -> SearchResult:
         """Choose among the WRTs by ``depth``-step lookahead from the belief ``p`` (grid-shaped or flat) on
-        ``grid`` (default: the grid the search was prepared on, or last used)."""
+        ``grid`` (default: the grid the search was prepared on, or last used). ``allowed``: the indices of
+        the WRTs that may be chosen (default all; ``values`` has every WRT's). Ties are broken by shallower
+        lookahead (:meth:`_break_ties`)."""
         if grid is not None:
             self.use_grid(grid)
         self.nodes = 0
@@ -244,4 +285,10 @@ class LookaheadSearch:
         support = np.nonzero(flat > 1e-12 * flat.max())[0]
         weights = flat[support] / flat[support].sum()
         value, choice, values = self.value(support, weights, depth, root=True)
-        return SearchResult(choice=choice, value=value, values=values, nodes=self.nodes)
+        if depth == 0:
+            return SearchResult(choice=choice, value=value, values=values, nodes=self.nodes)
+        candidates = range(len(self.actions)) if allowed is None else list(allowed)
+        if not candidates:
+            raise ValueError("no WRT is allowed: nothing to choose from")
+        choice, tiebreak = self._break_ties(support, weights, depth, values, candidates)
+        return SearchResult(choice=choice, value=values[choice], values=values, nodes=self.nodes, tiebreak=tiebreak)
