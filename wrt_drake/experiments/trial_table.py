@@ -64,7 +64,7 @@ def trial_row(record: dict) -> dict:
 
 def _row_order(record: dict):
     return (record["object"], record["uncertainty"], strategy_sort_key(record["strategy"]),
-            float(record["target_success"]), record["robot"], int(record["index"]))
+            float(record["target_success"]), record["robot"], int(record["index"]), record["trial_id"])
 
 
 def trial_table_bytes(records) -> bytes:

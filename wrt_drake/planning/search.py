@@ -14,7 +14,7 @@ agree within ``variance_tolerance`` in every dimension are merged into one branc
 
 Ties at the root: WRTs whose ``rho_D`` is the least (to :data:`TIE_TOLERANCE`) are told apart by
 ``rho_{D-1}``, then ``rho_{D-2}``, ..., ``rho_1``: the leaf risk has a floor, and a deep search from a broad
-belief finds every WRT reaching it (see :meth:`LookaheadSearch._break_ties`).
+belief can find every WRT reaching it (see :meth:`LookaheadSearch._break_ties`).
 
 Everything is indexed by the offset of each cell from the node's MAP pose, computed once per node and
 shared by all WRTs: labels and the goal set ``W_G`` are then gathers from per-WRT (and per-object) tables.
@@ -239,17 +239,17 @@ class LookaheadSearch:
         (in WRT order) of those still tied. Returns ``(choice, [(d, {j: rho_d}), ...])``, the depths used.
 
         Why: the leaf risk has a floor (a belief on one cell keeps the mass of that cell outside ``W_G``), and
-        from a broad belief a deep search finds that every WRT can reach it within ``depth`` steps, so their
-        values tie exactly and the first WRT, the goal, would win by its place in the list (measured on the
-        drill at depth 3: 97 of 205 decisions tied, the goal chosen in 83). The shallower value says which
-        WRT gets there sooner."""
-        tied = list(candidates)
+        once the belief is on a few cells a deep search can find that every WRT reaches it within ``depth``
+        steps, so their values tie exactly and the first WRT, the goal, would win by its place in the list
+        (measured on the drill at depth 3 in Fig. 6: 123 of 262 decisions tied, the goal chosen in 106). The
+        shallower value says which WRT gets there sooner."""
+        tied = sorted(set(candidates))
         used = []
+        offsets = self.index.of(self.index.cells[support[int(np.argmax(p))]], support)
         for d in range(depth, 0, -1):
             if d == depth:
                 by = {j: values[j] for j in tied}
             else:
-                offsets = self.index.of(self.index.cells[support[int(np.argmax(p))]], support)
                 by = {j: self.action_value(j, support, p, offsets, d, root=True) for j in tied}
                 used.append((d, by))
             least = min(by.values())
