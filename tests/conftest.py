@@ -10,3 +10,7 @@ def _session_cache(tmp_path_factory):
     if "WRT_DRAKE_CACHE" not in os.environ:
         os.environ["WRT_DRAKE_CACHE"] = str(tmp_path_factory.mktemp("wrt_drake_cache"))
     yield
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "slow: a test that takes more than about 5 s (Drake runs, subprocesses)")

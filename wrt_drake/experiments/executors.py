@@ -9,17 +9,26 @@ cancels what is queued and stops the workers: the trials in flight are simply no
 A trial whose worker dies (killed, out of memory, a crash in native code) is run again; one that was
 running in a worker that died ``max_attempts`` times is recorded as failed, ``error: worker died ...``,
 so a single poisonous trial cannot stall the campaign.
+
+The other way round, a local worker never outlives the main process: killed with ``kill -9`` (which runs
+no clean-up), the main process leaves its workers nothing to do, so each worker ends itself
+(:func:`die_with_parent`): on Linux the kernel sends it ``SIGKILL`` when its parent dies
+(``prctl(PR_SET_PDEATHSIG)``), and on every platform a watchdog thread waits on the pipe that
+``multiprocessing`` holds open to the parent and exits the worker when it closes. Only the main process
+writes records, so nothing is lost: ``--resume`` runs the trials that were in flight again.
 """
 
 from __future__ import annotations
 
 import asyncio
 import collections
+import ctypes
 import hashlib
 import multiprocessing
 import os
 import signal
 import sys
+import threading
 import uuid
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -43,12 +52,57 @@ def available_cores() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def _start_worker(numba_threads: int):
-    """A pool worker's set-up: it leaves Ctrl-C to the main process, which stops the workers itself (no
-    tracebacks from workers), and runs numba's parallel loops on ``numba_threads`` threads, its share of the
-    cores: ``workers`` processes each with a thread per core would oversubscribe the machine (measured on 2
-    cores, two concurrent RRG-Info episodes: 3.6 s -> 2.8 s each with one numba thread per worker). The loops
-    write disjoint outputs, so the thread count does not change any result."""
+#: ``prctl`` option: the signal the kernel sends this process when its parent dies (linux/prctl.h).
+PR_SET_PDEATHSIG = 1
+#: Exit status of a worker whose watchdog found its parent gone.
+ORPHANED_EXIT_STATUS = 70
+
+
+def _kernel_parent_death_signal() -> bool:
+    """Ask Linux to ``SIGKILL`` this process when its parent dies; False where ``prctl`` is not available.
+
+    The kernel tracks the parent *thread* that started the process: the pool starts its workers from the
+    thread that submits (the main process's generator) or from its own manager thread, both of which live
+    as long as the pool."""
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        return libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        return False
+
+
+def _watch_parent(parent) -> None:
+    """Block until the parent process ends (its sentinel, a pipe ``multiprocessing`` holds open in the parent,
+    reads end-of-file), then end this worker at once."""
+    parent.join()
+    os._exit(ORPHANED_EXIT_STATUS)
+
+
+def die_with_parent(parent_pid: int) -> None:
+    """Make this worker process end when the process ``parent_pid`` that started it dies: the kernel's
+    parent-death signal on Linux, plus a daemon watchdog thread on every platform (also the fallback where
+    the first is missing, and a second line if the worker's threads are all stuck in native code). A parent
+    that died before this ran (the worker was re-parented already) ends the worker here."""
+    _kernel_parent_death_signal()
+    parent = multiprocessing.parent_process()
+    if os.getppid() != parent_pid or (parent is not None and not parent.is_alive()):
+        os._exit(ORPHANED_EXIT_STATUS)
+    if parent is not None:
+        threading.Thread(target=_watch_parent, args=(parent,), name="wrt-drake-parent-watchdog",
+                         daemon=True).start()
+
+
+def _start_worker(numba_threads: int, parent_pid: int | None = None):
+    """A pool worker's set-up: it ends when the main process ``parent_pid`` dies (:func:`die_with_parent`),
+    leaves Ctrl-C to the main process, which stops the workers itself (no tracebacks from workers), and runs
+    numba's parallel loops on ``numba_threads`` threads, its share of the cores: ``workers`` processes each
+    with a thread per core would oversubscribe the machine (measured on 2 cores, two concurrent RRG-Info
+    episodes: 3.6 s -> 2.8 s each with one numba thread per worker). The loops write disjoint outputs, so the
+    thread count does not change any result."""
+    if parent_pid is not None:
+        die_with_parent(parent_pid)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     import numba
 
@@ -74,7 +128,8 @@ class LocalPool:
         while pending:
             recycle = {"max_tasks_per_child": TRIALS_PER_WORKER} if sys.version_info >= (3, 11) else {}
             pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=context, initializer=_start_worker,
-                                       initargs=(max(1, available_cores() // self.workers),), **recycle)
+                                       initargs=(max(1, available_cores() // self.workers), os.getpid()),
+                                       **recycle)
             in_flight: dict = {}
             finished = False   # all of this pool's trials yielded: shut it down gently
             try:
