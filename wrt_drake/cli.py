@@ -26,18 +26,12 @@ import argparse
 import importlib
 import sys
 
+from wrt_drake.app.option_types import FINITE, MAX_SEARCH_DEPTH, PROBABILITY, SEARCH_DEPTH, Bounded
+from wrt_drake.app.scenario_options import POLICIES, add_scenario_options
 from wrt_drake.typed_yaml import ConfigError
 
-
-def _add_scenario_options(parser: argparse.ArgumentParser):
-    parser.add_argument("--scenario", metavar="FILE",
-                        help="scenario YAML (a path, or a file name in diagrams/; default diagrams/floating_can.yaml)")
-    which = parser.add_mutually_exclusive_group()
-    which.add_argument("--object", metavar="NAME", help="a bundled object (see `wrt-drake objects`)")
-    which.add_argument("--object-file", metavar="FILE", help="your own object YAML (primitives or an OBJ/STL mesh)")
-    parser.add_argument("--robot", choices=("wam", "floating"),
-                        help="the WAM arm with the hand, or the hand alone on six gantry joints (faster)")
-    parser.add_argument("--seed", type=int, help="seed for every random draw (sensor noise, sampled poses)")
+#: Most cells per axis of the ``diagnose`` grid (its nominal observations grow with the cube of it).
+MAX_DIAGNOSE_CELLS = 201
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -54,19 +48,21 @@ def build_parser() -> argparse.ArgumentParser:
                     "really sits at the nominal pose plus --offset. Prints whether the grasp succeeded (inside "
                     "the goal region and held when lifted) and every contact the sensors reported. "
                     "Exit status 0 on success, 1 on a failed grasp, 2 on bad input.")
-    _add_scenario_options(simulate)
-    simulate.add_argument("--offset", nargs=3, type=float, metavar=("DX_M", "DY_M", "DTHETA_DEG"),
-                          help="true pose minus nominal pose: metres, metres, degrees (default 0 0 0)")
-    simulate.add_argument("--policy", choices=("open-loop", "rrg-goal", "rrg-info", "rrg-info-entropy"),
+    add_scenario_options(simulate)
+    simulate.add_argument("--offset", nargs=3, type=FINITE, metavar=("DX_M", "DY_M", "DTHETA_DEG"),
+                          help="true pose minus nominal pose: metres, metres, degrees (default 0 0 0); it must lie "
+                               "inside the initial belief's grid (num_sigma sigma each way) and on the table")
+    simulate.add_argument("--policy", choices=POLICIES,
                           help="run a whole episode with this decision procedure instead of one goal WRT: the true "
                                "pose is drawn from the initial belief with the seed (unless --offset gives it)")
-    simulate.add_argument("--depth", type=int, default=2, metavar="D",
-                          help="with --policy rrg-info[-entropy]: lookahead search depth (default 2)")
+    simulate.add_argument("--depth", type=SEARCH_DEPTH, default=2, metavar="D",
+                          help=f"with --policy rrg-info[-entropy]: lookahead search depth, 1 to {MAX_SEARCH_DEPTH} "
+                               "(default 2)")
     simulate.add_argument("--uncertainty", choices=("low", "high", "none"),
                           help="initial belief: low = 1 cm, 1 cm, 3 deg; high = 5 cm, 5 cm, 30 deg; none = the pose "
                                "is known (default: the scenario's, low)")
-    simulate.add_argument("--target-success", type=float, default=0.9, metavar="P",
-                          help="with --policy rrg-goal: grasp once the risk is below 1 - P (default 0.9)")
+    simulate.add_argument("--target-success", type=PROBABILITY, default=0.9, metavar="P",
+                          help="with --policy rrg-goal: grasp once the risk is below 1 - P, P in (0, 1] (default 0.9)")
     simulate.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     simulate.add_argument("--meshcat", action="store_true", help="serve the simulation live in Meshcat (localhost)")
     simulate.add_argument("--html", metavar="FILE", help="save a self-contained Meshcat replay of the episode")
@@ -87,11 +83,13 @@ def build_parser() -> argparse.ArgumentParser:
     which.add_argument("--object-file", metavar="FILE")
     calib.add_argument("--scenario", metavar="FILE", help="scenario YAML for the robot and physics settings")
     calib.add_argument("--robot", choices=("wam", "floating"))
-    calib.add_argument("--shrink", type=float, default=0.8, help="factor per shrinking step (default 0.8)")
-    calib.add_argument("--max-rounds", type=int, default=8, help="most shrinking steps (default 8)")
-    calib.add_argument("--grow", type=float, default=2.0,
-                       help="start each end at this multiple of the goal tolerance (default 2: a guarded approach "
-                            "forgives more than the tolerance along its direction)")
+    calib.add_argument("--shrink", type=Bounded(float, 0.0, 1.0, low_open=True, high_open=True), default=0.8,
+                       help="factor per shrinking step, in (0, 1) (default 0.8)")
+    calib.add_argument("--max-rounds", type=Bounded(int, 0, 100), default=8,
+                       help="most shrinking steps, 0 to 100 (default 8)")
+    calib.add_argument("--grow", type=Bounded(float, 1.0, 10.0), default=2.0,
+                       help="start each end at this multiple of the goal tolerance, 1 to 10 (default 2: a guarded "
+                            "approach forgives more than the tolerance along its direction)")
     calib.add_argument("--json", action="store_true")
 
     diag = commands.add_parser(
@@ -106,8 +104,8 @@ def build_parser() -> argparse.ArgumentParser:
     diag.add_argument("--goal-only", action="store_true", help="check the goal WRT alone")
     diag.add_argument("--uncertainty", choices=("low", "high"), default="high",
                       help="the grid spans +-3 sigma of this initial uncertainty (default high)")
-    diag.add_argument("--shape", nargs=3, type=int, default=(21, 21, 13), metavar=("NX", "NY", "NT"),
-                      help="grid cells (default 21 21 13)")
+    diag.add_argument("--shape", nargs=3, type=Bounded(int, 1, MAX_DIAGNOSE_CELLS), default=(21, 21, 13),
+                      metavar=("NX", "NY", "NT"), help=f"grid cells, 1 to {MAX_DIAGNOSE_CELLS} each (default 21 21 13)")
     diag.add_argument("--json", action="store_true")
 
     picture = commands.add_parser(
@@ -115,13 +113,14 @@ def build_parser() -> argparse.ArgumentParser:
         description="Build the closed-loop diagram that `simulate --policy` runs (station, WRT executor, belief "
                     "estimator, decision procedure) without simulating it, and write Drake's Graphviz picture of "
                     "it: FILE.dot/.gv as text, FILE.svg/.png rendered by graphviz-pure (or Graphviz's dot).")
-    _add_scenario_options(picture)
+    add_scenario_options(picture)
     picture.add_argument("--out", metavar="FILE", required=True, help="FILE.svg, FILE.png, FILE.dot or FILE.gv")
-    picture.add_argument("--max-depth", type=int, default=1, metavar="N",
-                         help="levels of sub-diagrams to draw inside (default 1: the station as one box)")
-    picture.add_argument("--policy", choices=("open-loop", "rrg-goal", "rrg-info", "rrg-info-entropy"),
+    picture.add_argument("--max-depth", type=Bounded(int, 0, 20), default=1, metavar="N",
+                         help="levels of sub-diagrams to draw inside, 0 to 20 (default 1: the station as one box)")
+    picture.add_argument("--policy", choices=POLICIES,
                          default="rrg-goal", help="the decision procedure in the loop (the wiring is the same)")
-    picture.add_argument("--depth", type=int, default=1, metavar="D", help="with --policy rrg-info: search depth")
+    picture.add_argument("--depth", type=SEARCH_DEPTH, default=1, metavar="D",
+                         help=f"with --policy rrg-info: search depth, 1 to {MAX_SEARCH_DEPTH}")
     picture.add_argument("--visualizers", action="store_true",
                          help="include the Meshcat visualisers (robot and object, belief); starts a local Meshcat")
 

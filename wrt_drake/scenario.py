@@ -3,6 +3,12 @@
 Loaded into the typed dataclasses below with :func:`load_scenario`; an unknown key or a bad value is a
 :class:`~wrt_drake.typed_yaml.ConfigError` naming the file and the key. Units are SI except where a key says
 otherwise (``theta_deg``). Every random draw of an episode flows from ``seed``.
+
+Every number is checked where it enters: finite (``typed_yaml`` refuses NaN and infinities), positive or
+non-negative where the field says so, angles within one turn either way, seeds in ``[0, 2^63 - 1]``, grid
+counts ``>= 1``. A scenario file's poses are checked too (:func:`pose_problems`): the nominal and the true
+pose on the table top, and the true pose inside the initial belief's grid (``belief.num_sigma`` standard
+deviations of ``belief.uncertainty`` about the nominal pose), where the belief can hold it.
 """
 
 from __future__ import annotations
@@ -10,15 +16,33 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Optional
+from typing import Annotated, Optional
 
 import numpy as np
 
+from wrt_drake import poses
 from wrt_drake.belief.refinement import GridRefinement
-from wrt_drake.typed_yaml import load_dataclass, load_yaml_file, non_negative, positive
+from wrt_drake.typed_yaml import ConfigError, load_dataclass, load_yaml_file, non_negative, positive, within
 
 ROBOTS = ("floating", "wam")
 CONTACT_MODELS = ("point", "hydroelastic_with_fallback", "hydroelastic")
+#: Seeds fit a signed 64-bit integer (the trial tables store them as int64).
+MAX_SEED = 2 ** 63 - 1
+
+#: The table (a box in the world frame W, its top face at z = 0): its size x, y, thickness (m) and the centre
+#: of its top face (m). The simulated station builds it from these; an object's origin must lie on its top.
+TABLE_SIZE_M = (1.2, 1.2, 0.05)
+TABLE_CENTRE_XY_M = (0.05, 0.0)
+
+#: A count of grid cells.
+CellCount = Annotated[int, positive]
+#: An angle in degrees, within one turn either way.
+AngleDeg = Annotated[float, within(-360.0, 360.0)]
+
+
+def _seed_range(value: int) -> str | None:
+    """Field check: a seed ``0 <= seed <= MAX_SEED``."""
+    return None if 0 <= value <= MAX_SEED else "must be within [0, 2^63 - 1]"
 
 
 @dataclass
@@ -27,7 +51,7 @@ class PlanarPose:
 
     x_m: float = 0.0
     y_m: float = 0.0
-    theta_deg: float = 0.0
+    theta_deg: AngleDeg = 0.0
 
     def as_vector(self) -> np.ndarray:
         """(x, y, theta) with theta in radians."""
@@ -117,7 +141,7 @@ class LcmInterfaceConfig:
     command_period_s: float = field(default=0.004, metadata={"check": positive})
     stale_after_s: float = field(default=0.1, metadata={"check": positive})
     first_message_timeout_s: float = field(default=5.0, metadata={"check": positive})
-    hand_velocity_limit_rad_s: Optional[float] = None
+    hand_velocity_limit_rad_s: Optional[float] = field(default=None, metadata={"check": positive})
 
 
 #: The paper's initial uncertainty levels, standard deviations in x (m), y (m), theta (deg).
@@ -144,7 +168,7 @@ class BeliefConfig:
     """
 
     uncertainty: str = field(default="low", metadata={"choices": tuple(UNCERTAINTY_LEVELS)})
-    shape: tuple[int, int, int] = (31, 31, 25)
+    shape: tuple[CellCount, CellCount, CellCount] = (31, 31, 25)
     num_sigma: float = field(default=3.0, metadata={"check": positive})
     refined_grid: str = field(default="low", metadata={"choices": ("low", "off")})
 
@@ -189,7 +213,7 @@ class Scenario:
     object_file: Optional[Path] = None
     nominal_pose: PlanarPose = field(default_factory=PlanarPose)
     true_pose: Optional[PlanarPose] = None
-    seed: int = 0
+    seed: int = field(default=0, metadata={"check": _seed_range})
     plant: PlantConfig = field(default_factory=PlantConfig)
     sensors: SensorConfig = field(default_factory=SensorConfig)
     execution: ExecutionConfig = field(default_factory=ExecutionConfig)
@@ -209,9 +233,77 @@ class Scenario:
         return dataclasses.replace(self, **changes)
 
 
+def grid_half_extent(belief: BeliefConfig) -> tuple[float, float, float]:
+    """The initial belief grid's half extent ``(m, m, rad)``: ``num_sigma`` standard deviations of the belief's
+    uncertainty each way, theta capped at pi (the full circle), as ``PoseGrid.around`` spans it."""
+    sx, sy, st = belief.sigma()
+    n = belief.num_sigma
+    return n * sx, n * sy, min(n * st, float(np.pi))
+
+
+#: Slack on the grid's edge (relative), so that an offset of exactly ``num_sigma`` sigma is inside.
+_EDGE_SLACK = 1e-9
+OFFSET_AXES = (("x", "m", 1.0), ("y", "m", 1.0), ("theta", "deg", 180.0 / np.pi))
+
+
+def offset_problems(offset, belief: BeliefConfig) -> list[tuple[int, str]]:
+    """``(axis, problem)`` for each component of ``offset = (dx m, dy m, dtheta rad)`` (true pose minus nominal
+    pose) that lies outside the initial belief's grid: ``|d| <= half extent`` (:func:`grid_half_extent`; any
+    theta when the grid covers the full circle). A true pose outside the grid is one the belief gives no
+    mass, so no observation can ever lead the estimator to it."""
+    half = grid_half_extent(belief)
+    problems = []
+    for axis, (value, h, (name, unit, scale)) in enumerate(zip(offset, half, OFFSET_AXES)):
+        if axis == 2 and h >= np.pi - 1e-12:
+            continue
+        if not abs(value) <= h * (1 + _EDGE_SLACK):
+            problems.append((axis, f"{name} offset {value * scale:g} {unit} is outside the initial belief's grid, "
+                                   f"+-{h * scale:g} {unit} about the nominal pose (belief.num_sigma "
+                                   f"{belief.num_sigma:g} x the sigma of uncertainty {belief.uncertainty!r})"))
+    return problems
+
+
+def table_problems(x_m: float, y_m: float) -> list[tuple[int, str]]:
+    """``(axis, problem)`` for each coordinate of an object origin ``(x_m, y_m)`` (world, m) off the table top."""
+    problems = []
+    for axis, (value, centre, size, name) in enumerate(zip((x_m, y_m), TABLE_CENTRE_XY_M, TABLE_SIZE_M, "xy")):
+        low, high = centre - size / 2, centre + size / 2
+        if not low <= value <= high:
+            problems.append((axis, f"{name} = {value:g} m is off the table top ({low:g} to {high:g} m)"))
+    return problems
+
+
+def pose_problems(scenario: Scenario) -> list[tuple[str, str]]:
+    """``(key, problem)`` for the scenario's poses: the nominal and the true pose must have their origin on the
+    table top (:func:`table_problems`), and the true pose must lie inside the initial belief's grid
+    (:func:`offset_problems`, theta compared modulo a full turn)."""
+    keys = ("x_m", "y_m", "theta_deg")
+    problems = []
+    for name, pose in (("nominal_pose", scenario.nominal_pose), ("true_pose", scenario.true_pose)):
+        if pose is not None:
+            problems += [(f"{name}.{keys[axis]}", text) for axis, text in table_problems(pose.x_m, pose.y_m)]
+    if scenario.true_pose is not None:
+        true, nominal = scenario.true_pose.as_vector(), scenario.nominal_pose.as_vector()
+        offset = true - nominal
+        offset[2] = poses.wrap_angle(offset[2])
+        problems += [(f"true_pose.{keys[axis]}", text) for axis, text in offset_problems(offset, scenario.belief)]
+    return problems
+
+
+def check_poses(scenario: Scenario, where: str = "") -> Scenario:
+    """``scenario`` if :func:`pose_problems` finds nothing, else a :class:`ConfigError` naming ``where`` and
+    the key."""
+    problems = pose_problems(scenario)
+    if problems:
+        key, text = problems[0]
+        raise ConfigError(f"{where + ': ' if where else ''}{key}: {text}")
+    return scenario
+
+
 def load_scenario(path: Path | str) -> Scenario:
-    """Load a scenario YAML file; errors name the file and the key."""
-    scenario = load_yaml_file(Scenario, path)
+    """Load a scenario YAML file; errors name the file and the key. Its poses are checked
+    (:func:`check_poses`)."""
+    scenario = check_poses(load_yaml_file(Scenario, path), Path(path).name)
     scenario.source = str(path)
     if scenario.object_file is not None and not scenario.object_file.is_absolute():
         scenario.object_file = (Path(path).parent / scenario.object_file).resolve()
@@ -219,5 +311,7 @@ def load_scenario(path: Path | str) -> Scenario:
 
 
 def scenario_from_dict(data: dict, where: str = "scenario") -> Scenario:
-    """Build a scenario from an already-parsed mapping (e.g. in tests and notebooks)."""
+    """Build a scenario from an already-parsed mapping (e.g. in tests and notebooks). Its values are checked
+    as a file's are; its poses are not (a program may put the object anywhere on purpose, e.g. the goal
+    calibration's displacements and the symmetry checks beyond the belief's grid): :func:`check_poses` does."""
     return load_dataclass(Scenario, data, where=where)

@@ -6,7 +6,8 @@ value against its annotation. An unknown key, a missing required key or a value 
 ``scenario.yaml: plant.time_step: expected a number, got 'fast'``; an unknown key is answered with the
 closest known one (``did you mean 'robot'?``) and the keys allowed there.
 
-Annotations understood: ``bool``, ``int``, ``float`` (an int is accepted and converted), ``str``, ``Path``,
+Annotations understood: ``bool``, ``int``, ``float`` (an int is accepted and converted; NaN and infinities
+are refused: ``plant.time_step: must be finite, got nan``; write ``null`` where a field allows none), ``str``, ``Path``,
 ``Any``, ``list[T]``, ``tuple[T, ...]``, fixed ``tuple[A, B, C]`` (e.g. :data:`Vec3`), ``dict[K, V]``,
 ``Literal[...]``, ``X | None`` and other unions, nested dataclasses, and ``Annotated[T, ...]``:
 
@@ -207,6 +208,8 @@ def _convert(tp: Any, value: Any, path: str, base: Path | None = None) -> Any:
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise _WrongType(path, "a number", value)
+        if not math.isfinite(value):   # YAML's .nan, .inf, or an overflowing 1e999
+            raise ConfigError(f"{path}: must be finite, got {_show(value)}")
         return float(value)
     if tp is int:
         if isinstance(value, bool) or not isinstance(value, int):

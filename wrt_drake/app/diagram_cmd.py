@@ -78,10 +78,9 @@ def episode_graphviz(scenario, policy: str = "rrg-goal", max_depth: int = 1, vis
 
 
 def main(args) -> int:
-    from wrt_drake.app.common import load_cli_scenario
-    from wrt_drake.app.simulate import apply_overrides
+    from wrt_drake.app.scenario_options import scenario_from_args
 
-    scenario = apply_overrides(load_cli_scenario(args.scenario), args)
+    scenario = scenario_from_args(args)
     out = Path(args.out)
     if out.suffix.lower() not in TEXT_SUFFIXES + RENDERED_SUFFIXES:
         print(f"wrt-drake diagram: error: {out}: unknown picture format {out.suffix!r}; use one of "

@@ -36,7 +36,13 @@ presets: quick (can, box; low; open-loop rrg-goal rrg-info:1; 2 trials), fig45 (
   rrg-info-entropy:1; 100 trials; targets 0.1 ... 0.9)."""
 
 
+#: Most trials per cell, and most local workers, a campaign accepts.
+MAX_TRIALS = 1_000_000
+MAX_WORKERS = 512
+
+
 def add_parser(commands) -> argparse.ArgumentParser:
+    from wrt_drake.app.option_types import PROBABILITY, SEED, Bounded
     from wrt_drake.experiments.campaign import PRESETS
     from wrt_drake.scenario import ROBOTS, UNCERTAINTY_LEVELS
 
@@ -54,12 +60,14 @@ def add_parser(commands) -> argparse.ArgumentParser:
                         help="initial uncertainty levels: low (1 cm, 1 cm, 3 deg), high (5 cm, 5 cm, 30 deg), none")
     parser.add_argument("--strategies", nargs="+", metavar="S",
                         help="open-loop, rrg-goal, rrg-info:D, rrg-info-entropy:D")
-    parser.add_argument("--trials", type=int, metavar="N", help="trials per cell (the paper: at least 100)")
-    parser.add_argument("--target-success", nargs="+", type=float, metavar="P",
+    parser.add_argument("--trials", type=Bounded(int, 1, MAX_TRIALS), metavar="N",
+                        help=f"trials per cell, 1 to {MAX_TRIALS:,} (the paper: at least 100)")
+    parser.add_argument("--target-success", nargs="+", type=PROBABILITY, metavar="P",
                         help="target success rates in (0, 1]; the risk threshold is 1 - P (several for Fig. 6)")
     parser.add_argument("--robot", choices=ROBOTS, help="floating (hand on a gantry, fast) or wam")
-    parser.add_argument("--seed", type=int, metavar="S", help="campaign seed; every trial's seeds derive from it")
-    parser.add_argument("--workers", type=int, metavar="N", help="local worker processes (default: all cores)")
+    parser.add_argument("--seed", type=SEED, metavar="S", help="campaign seed; every trial's seeds derive from it")
+    parser.add_argument("--workers", type=Bounded(int, 1, MAX_WORKERS), metavar="N",
+                        help=f"local worker processes, 1 to {MAX_WORKERS} (default: all cores)")
     parser.add_argument("--scheduler", metavar="ADDRESS",
                         help="run on the Dask cluster at ADDRESS (e.g. tcp://host:8786) instead of locally")
     parser.add_argument("--figures", action="store_true", help="draw the figures (DIR/figures) when done")

@@ -13,7 +13,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import sys
 import time
 
@@ -22,8 +21,13 @@ import numpy as np
 DRY_RUN_URL = "memq://wrt_drake_dry_run"
 
 
+#: The longest --print-period (s of robot time).
+MAX_PRINT_PERIOD_S = 3600.0
+
+
 def add_parser(commands):
-    from wrt_drake.cli import _add_scenario_options
+    from wrt_drake.app.option_types import MAX_SEARCH_DEPTH, PROBABILITY, SEARCH_DEPTH, Bounded
+    from wrt_drake.app.scenario_options import POLICIES, add_scenario_options
 
     parser = commands.add_parser(
         "run", help="run a whole episode against the station the scenario selects (simulated or LCM hardware)",
@@ -33,18 +37,19 @@ def add_parser(commands):
                     "would send instead of sending them (a simulated robot answers on a private in-process bus). "
                     "Exit status 0 on a successful grasp (or a hardware episode that ended in a grasp), 1 otherwise, "
                     "2 on bad input, 3 on a hardware fault (stale or silent stream, refused reading).")
-    _add_scenario_options(parser)
-    parser.add_argument("--policy", choices=("open-loop", "rrg-goal", "rrg-info", "rrg-info-entropy"),
-                        default="rrg-goal", help="the decision procedure (default rrg-goal)")
-    parser.add_argument("--depth", type=int, default=1, metavar="D", help="rrg-info search depth (default 1)")
+    add_scenario_options(parser)
+    parser.add_argument("--policy", choices=POLICIES, default="rrg-goal", help="the decision procedure (default rrg-goal)")
+    parser.add_argument("--depth", type=SEARCH_DEPTH, default=1, metavar="D",
+                        help=f"rrg-info search depth, 1 to {MAX_SEARCH_DEPTH} (default 1)")
     parser.add_argument("--uncertainty", choices=("low", "high", "none"), help="initial belief (default: the scenario's)")
-    parser.add_argument("--target-success", type=float, default=0.9, metavar="P",
-                        help="grasp once the risk is below 1 - P (default 0.9)")
+    parser.add_argument("--target-success", type=PROBABILITY, default=0.9, metavar="P",
+                        help="grasp once the risk is below 1 - P, P in (0, 1] (default 0.9)")
     parser.add_argument("--lcm-url", metavar="URL", help="LCM URL (default: the scenario's lcm_url)")
     parser.add_argument("--dry-run", action="store_true",
                         help="print the commands that would be sent, without sending them (a simulated robot answers)")
-    parser.add_argument("--print-period", type=float, default=0.1, metavar="S",
-                        help="with --dry-run: one command line per channel every S seconds of robot time (0: all)")
+    parser.add_argument("--print-period", type=Bounded(float, 0.0, MAX_PRINT_PERIOD_S), default=0.1, metavar="S",
+                        help="with --dry-run: one command line per channel every S seconds of robot time (0: all; "
+                             f"at most {MAX_PRINT_PERIOD_S:g})")
     return parser
 
 
@@ -78,14 +83,12 @@ class CommandPrinter:
 
 
 def main(args) -> int:
-    from wrt_drake.app.common import load_cli_scenario
-    from wrt_drake.app.simulate import apply_overrides, episode_summary, print_human, print_steps
+    from wrt_drake.app.scenario_options import scenario_from_args
+    from wrt_drake.app.simulate import episode_summary, print_human, print_steps
     from wrt_drake.hardware.channels import HardwareFault
     from wrt_drake.systems.closed_loop import run_episode
 
-    scenario = apply_overrides(load_cli_scenario(args.scenario), args)
-    if args.uncertainty:
-        scenario = scenario.with_changes(belief=dataclasses.replace(scenario.belief, uncertainty=args.uncertainty))
+    scenario = scenario_from_args(args)
     if args.lcm_url:
         scenario = scenario.with_changes(lcm_url=args.lcm_url)
     start = time.perf_counter()

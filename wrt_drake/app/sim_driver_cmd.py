@@ -12,34 +12,40 @@ from __future__ import annotations
 import sys
 
 
+#: The longest --duration (s of robot time: a week) and the highest --realtime-rate.
+MAX_DURATION_S = 7 * 24 * 3600.0
+MAX_REALTIME_RATE = 1000.0
+
+
 def add_parser(commands):
-    from wrt_drake.cli import _add_scenario_options
+    from wrt_drake.app.option_types import Bounded
+    from wrt_drake.app.scenario_options import add_scenario_options
 
     parser = commands.add_parser(
         "sim-driver", help="run the simulated robot behind the hardware LCM channels (no robot needed)",
         description="Run the Drake station as the robot on the far side of the hardware interface's LCM channels "
                     "(see README, 'Hardware station mode'), in real time. Start it first, then `wrt-drake run` with "
                     "the same scenario in another terminal. Exit status 0 after --duration, 2 on bad input.")
-    _add_scenario_options(parser)
+    add_scenario_options(parser)
     parser.add_argument("--lcm-url", metavar="URL",
                         help="LCM URL (default: the scenario's lcm_url), e.g. udpm://239.255.76.67:7667?ttl=0")
-    parser.add_argument("--duration", type=float, metavar="S", help="seconds of robot time to run (default: until Ctrl-C)")
-    parser.add_argument("--realtime-rate", type=float, default=1.0, metavar="R",
-                        help="target real-time rate (default 1; 0 = as fast as possible)")
+    parser.add_argument("--duration", type=Bounded(float, 0.0, MAX_DURATION_S, low_open=True), metavar="S",
+                        help=f"seconds of robot time to run, at most {MAX_DURATION_S:g} (default: until Ctrl-C)")
+    parser.add_argument("--realtime-rate", type=Bounded(float, 0.0, MAX_REALTIME_RATE), default=1.0, metavar="R",
+                        help=f"target real-time rate, 0 to {MAX_REALTIME_RATE:g} (default 1; 0 = as fast as possible)")
     parser.add_argument("--quiet", action="store_true", help="no status line every second")
     return parser
 
 
 def main(args) -> int:
-    from wrt_drake.app.common import load_cli_scenario
-    from wrt_drake.app.simulate import apply_overrides
+    from wrt_drake.app.scenario_options import scenario_from_args
     from wrt_drake.belief.grid import initial_belief
     from wrt_drake.hardware import channels
     from wrt_drake.hardware.interface import shared_lcm
     from wrt_drake.hardware.sim_driver import SimDriver
     from wrt_drake.systems.closed_loop import sample_true_pose
 
-    scenario = apply_overrides(load_cli_scenario(args.scenario), args)
+    scenario = scenario_from_args(args)
     url = args.lcm_url or scenario.lcm_url
     prior = initial_belief(scenario.nominal_pose.as_vector(), scenario.belief.sigma(), scenario.belief.shape,
                            scenario.belief.num_sigma)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import sys
 import time
@@ -11,26 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from wrt_drake import poses
-from wrt_drake.scenario import PlanarPose, Scenario
-
-
-def apply_overrides(scenario: Scenario, args) -> Scenario:
-    """Command-line options win over the scenario file."""
-    changes = {}
-    if getattr(args, "object", None):
-        changes.update(object=args.object, object_file=None)
-    if getattr(args, "object_file", None):
-        changes.update(object_file=Path(args.object_file).resolve())
-    if getattr(args, "robot", None):
-        changes["robot"] = args.robot
-    if getattr(args, "seed", None) is not None:
-        changes["seed"] = args.seed
-    if getattr(args, "offset", None) is not None:
-        dx, dy, dtheta_deg = args.offset
-        nominal = scenario.nominal_pose.as_vector()
-        true = nominal + np.array([dx, dy, np.deg2rad(dtheta_deg)])
-        changes["true_pose"] = PlanarPose.from_vector(true)
-    return scenario.with_changes(**changes)
+from wrt_drake.scenario import Scenario
 
 
 def run_summary(scenario: Scenario, run, wall_time_s: float) -> dict:
@@ -125,12 +105,10 @@ def _serve_until_enter(meshcat):
 
 
 def main(args) -> int:
-    from wrt_drake.app.common import load_cli_scenario
+    from wrt_drake.app.scenario_options import scenario_from_args
     from wrt_drake.systems.episode import StationRunner
 
-    scenario = apply_overrides(load_cli_scenario(args.scenario), args)
-    if args.uncertainty:
-        scenario = scenario.with_changes(belief=dataclasses.replace(scenario.belief, uncertainty=args.uncertainty))
+    scenario = scenario_from_args(args)
     meshcat = None
     if args.meshcat or args.html:
         from wrt_drake.app.meshcat_output import start_meshcat
