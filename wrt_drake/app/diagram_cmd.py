@@ -72,7 +72,7 @@ def episode_graphviz(scenario, policy: str = "rrg-goal", max_depth: int = 1, vis
     meshcat = None
     if visualizers:
         from wrt_drake.app.meshcat_output import start_meshcat
-        meshcat = start_meshcat()
+        meshcat = start_meshcat(scenario)
     built = build_episode_diagram(scenario, policy, meshcat=meshcat, depth=depth)
     return built.diagram.GetGraphvizString(max_depth=max_depth)
 

@@ -112,7 +112,7 @@ def main(args) -> int:
     meshcat = None
     if args.meshcat or args.html:
         from wrt_drake.app.meshcat_output import start_meshcat
-        meshcat = start_meshcat()
+        meshcat = start_meshcat(scenario)    # the camera framed on the table and the object
         if args.meshcat:
             print(f"Meshcat: {meshcat.web_url()}", file=sys.stderr)
 
