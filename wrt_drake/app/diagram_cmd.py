@@ -72,16 +72,15 @@ def episode_graphviz(scenario, policy: str = "rrg-goal", max_depth: int = 1, vis
     meshcat = None
     if visualizers:
         from wrt_drake.app.meshcat_output import start_meshcat
-        meshcat = start_meshcat()
+        meshcat = start_meshcat(scenario)
     built = build_episode_diagram(scenario, policy, meshcat=meshcat, depth=depth)
     return built.diagram.GetGraphvizString(max_depth=max_depth)
 
 
 def main(args) -> int:
-    from wrt_drake.app.common import load_cli_scenario
-    from wrt_drake.app.simulate import apply_overrides
+    from wrt_drake.app.scenario_options import scenario_from_args
 
-    scenario = apply_overrides(load_cli_scenario(args.scenario), args)
+    scenario = scenario_from_args(args)
     out = Path(args.out)
     if out.suffix.lower() not in TEXT_SUFFIXES + RENDERED_SUFFIXES:
         print(f"wrt-drake diagram: error: {out}: unknown picture format {out.suffix!r}; use one of "
