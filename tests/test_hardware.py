@@ -1,4 +1,4 @@
-"""The LCM hardware station: loopback equals the direct simulation; the safety filter; channels in the README.
+"""The LCM hardware station: loopback equals the direct simulation; the safety filter; channels in docs/hardware.md.
 
 Every test uses a real in-process ``memq://`` bus (never a network URL) and fixed seeds.
 """
@@ -23,7 +23,7 @@ from wrt_drake.systems.episode import StationRunner
 from wrt_drake.systems.executor import ActionRequest
 from wrt_drake.systems.station import make_kinematics
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+HARDWARE_DOC = Path(__file__).resolve().parents[1] / "docs" / "hardware.md"
 
 
 def _scenario(**changes):
@@ -253,7 +253,7 @@ def test_the_hand_status_and_contacts_survive_the_round_trip():
                                   np.concatenate([q, -q]))
 
 
-# --------------------------------------------------------------------------------------- CLI and README
+# ------------------------------------------------------------------------------- CLI and docs/hardware.md
 def test_run_dry_run_prints_the_commands_and_sends_nothing_on_the_scenario_url(capsys):
     from wrt_drake.cli import main as cli_main
 
@@ -283,9 +283,8 @@ def test_sim_driver_runs_and_publishes_every_status_channel(capsys):
     assert all(count >= 10 for count in seen.values()), seen        # 0.04 s at 250 Hz, on every channel
 
 
-def test_the_readme_documents_every_channel_and_message():
-    text = README.read_text()
-    section = text[text.index("## Hardware station mode"):]
+def test_the_hardware_doc_documents_every_channel_and_message():
+    section = HARDWARE_DOC.read_text()
     for channel in ch.CHANNELS:
         assert f"`{channel.name}`" in section and channel.message.__name__ in section
     assert ch.markdown_table() in section                            # the table is the one in channels.py
