@@ -121,7 +121,7 @@ def test_the_contacts_of_the_last_action_are_arrows_at_the_sensed_points(recorde
     final = episode.final_run
     contacts = [(aspect.name, c) for aspect in final.observation.aspects for c in aspect.contacts]
     assert contacts, "the final grasp felt the can"
-    action = episode.steps[-1]["step"]
+    action = episode.steps[-1].step
     for aspect, contact in contacts:
         arrow = f"/wrt/contacts/action_{action}/{aspect}_{contact.sensor}"
         assert objs[arrow + "/head"]["object"]["type"] == "Mesh"
@@ -137,7 +137,7 @@ def test_the_contacts_of_the_last_action_are_arrows_at_the_sensed_points(recorde
     assert len(drawn) == len(contacts)
     # Every action's contacts were drawn, however soon the next action started.
     groups = {p.split("/")[3] for p in objs if p.startswith("/wrt/contacts/action_")}
-    assert groups == {f"action_{step['step']}" for step in episode.steps}
+    assert groups == {f"action_{step.step}" for step in episode.steps}
     # Earlier actions' arrows are hidden once the last action's are shown.
     anim = tracks(commands)
     end = max(t for keys in anim.values() for t, _ in keys)
@@ -158,8 +158,8 @@ def test_the_text_shows_the_risk_and_the_action_count(recorded_episode):
     updates = int(visualizer.GetInputPort("updated_through").Eval(context)[0]) + 1
     lines = bv.status_lines(log, updates, visualizer.GetInputPort("belief").Eval(context))
     step = episode.steps[-1]
-    assert lines[0] == f"ACTION {episode.actions}: {step['wrt']} (GRASP)"
-    assert lines[1] == f"RISK {step['risk']:.3f}" and step["risk"] < 0.1
+    assert lines[0] == f"ACTION {episode.actions}: {step.wrt} (GRASP)"
+    assert lines[1] == f"RISK {step.risk:.3f}" and step.risk < 0.1
     # The last text drawn is exactly those lines.
     start, end = text_segments(lines, 0.025)
     last = max(texts, key=lambda p: int(p.rsplit("/", 1)[1]))
@@ -212,7 +212,8 @@ def test_the_measured_robot_view_follows_the_station(robot):
     view_plant.SetPositions(view_context, view.to_positions.get_output_port().Eval(
         view.to_positions.GetMyContextFromRoot(runner.context)))
     for name in ("f1_tip_link", "f2_tip_link", "f3_tip_link", "f1_inner_link"):
-        X_sim = plant.EvalBodyPoseInWorld(runner.plant_context, plant.GetBodyByName(name)).GetAsMatrix4()
+        X_sim = plant.EvalBodyPoseInWorld(plant.GetMyContextFromRoot(runner.context),
+                                          plant.GetBodyByName(name)).GetAsMatrix4()
         X_view = view_plant.EvalBodyPoseInWorld(view_context, view_plant.GetBodyByName(name)).GetAsMatrix4()
         np.testing.assert_allclose(X_view, X_sim, atol=1e-9)
     assert meshcat.HasPath("/drake/measured/bhand/bhand_palm")
@@ -290,6 +291,8 @@ def test_the_diagram_command_explains_what_it_cannot_do(tmp_path, monkeypatch, c
 def test_a_station_without_a_scene_graph_is_shown_by_its_measured_robot(tmp_path):
     """A hardware-like station (only the port contract, no query_object): the closed loop's Meshcat views add
     the measured-robot view beside the belief visualiser, and both draw."""
+    from types import SimpleNamespace
+
     from pydrake.systems.analysis import Simulator
     from pydrake.systems.framework import DiagramBuilder
 
@@ -331,7 +334,8 @@ def test_a_station_without_a_scene_graph_is_shown_by_its_measured_robot(tmp_path
     builder.Connect(est.GetOutputPort("belief"), dec.GetInputPort("belief"))
     builder.Connect(est.GetOutputPort("updated_through"), dec.GetInputPort("updated_through"))
     meshcat = start_meshcat()
-    views = add_meshcat_views(builder, hardware_like, executor, est, dec, meshcat, prior, sim.object_geometry,
+    station_view = SimpleNamespace(diagram=hardware_like, has_scene_graph=False)    # what the views ask of a station
+    views = add_meshcat_views(builder, station_view, executor, est, dec, meshcat, prior, sim.object_geometry,
                               scenario)
     assert set(views) == {"belief_visualizer", "measured_robot_view"}
     diagram = builder.Build()

@@ -265,6 +265,51 @@ def test_a_record_names_the_commit_that_made_it(tmp_path):
     assert git_commit(tmp_path / "not_a_repo") is None
 
 
+# ---- episode steps: the dataclass and its record ---------------------------------------------------------------
+
+def _step_record(step, **fields) -> dict:
+    """A complete step record (the required keys), with ``fields`` changed or added."""
+    return {"step": step, "wrt": "goal", "kind": "goal", "final": False, "risk": 0.5, "map_pose": [0.0, 0.0, 0.0],
+            "reason": "test"} | fields
+
+
+def test_a_step_record_has_the_documented_keys_in_order_and_leaves_out_what_is_absent():
+    from wrt_drake.systems.episode_step import EpisodeStep
+
+    full = EpisodeStep(step=3, wrt="end_touch_minus_x", kind="info", final=True, risk=0.25, in_place=True,
+                       map_pose=[0.01, -0.02, 0.3], reason="least risk", selection_time_s=0.125,
+                       grid_spacing=[0.005, 0.005, 0.05], outcome="unreachable", message="no IK solution",
+                       true_pose_before=[0.0, 0.0, 0.1], true_pose_after=[0.001, 0.0, 0.1])
+    record = full.to_record()
+    assert list(record) == ["step", "wrt", "kind", "final", "risk", "in_place", "map_pose", "reason",
+                            "selection_time_s", "grid_spacing", "outcome", "message", "true_pose_before",
+                            "true_pose_after"]
+    assert record["risk"] == 0.25 and record["in_place"] is True and record["message"] == "no IK solution"
+    # A probe that completed, not in place, from a record older than the selection time: only what it has.
+    probe = EpisodeStep(step=0, wrt="goal", kind="goal", final=False, risk=0.75, map_pose=[0.0, 0.0, 0.0],
+                        reason="r", grid_spacing=[0.01, 0.01, 0.1], outcome="")
+    assert list(probe.to_record()) == ["step", "wrt", "kind", "final", "risk", "map_pose", "reason", "grid_spacing",
+                                       "outcome"]
+    # Through JSON and back, exactly.
+    for step in (full, probe):
+        text = json.dumps(step.to_record())
+        assert EpisodeStep.from_record(json.loads(text)) == step
+        assert json.dumps(EpisodeStep.from_record(json.loads(text)).to_record()) == text
+    assert EpisodeStep.from_record(_step_record(0, outcome="unreachable")).executed is False
+    assert EpisodeStep.from_record(_step_record(0)).executed is True
+
+
+def test_a_bad_step_record_is_refused_naming_the_key():
+    from wrt_drake.systems.episode_step import EpisodeStep
+
+    without_risk = _step_record(0)
+    del without_risk["risk"]
+    with pytest.raises(ValueError, match=r"not an episode step record \(missing risk\)"):
+        EpisodeStep.from_record(without_risk)
+    with pytest.raises(ValueError, match=r"\(unknown colour\)"):
+        EpisodeStep.from_record(_step_record(0, colour="red"))
+
+
 # ---- figures --------------------------------------------------------------------------------------------------
 
 def _exact_interval(k, n, confidence=0.90):
@@ -373,7 +418,7 @@ def test_the_risk_calibration_bins_final_grasps_by_predicted_risk_and_counts_fai
 
     def record(risk, success, policy="rrg-info", status="grasped", level="high"):
         return {"policy": policy, "uncertainty": level, "success": success, "status": status,
-                "steps": [{"final": False, "risk": 0.9}, {"final": True, "risk": risk}]}
+                "steps": [_step_record(0, final=False, risk=0.9), _step_record(1, final=True, risk=risk)]}
 
     records = ([record(0.02, True)] * 9 + [record(0.03, False)]          # 10 grasps at risk < 0.05, 1 failed
                + [record(0.6, False)] * 3 + [record(0.7, True)]          # 4 grasps at 0.5-0.75, 3 failed
@@ -391,7 +436,7 @@ def test_the_bump_table_counts_probes_that_moved_the_object_and_the_spread_of_th
     from wrt_drake.experiments.stats import bump_table
 
     def step(before, after, kind="info", final=False):
-        return {"kind": kind, "final": final, "true_pose_before": before, "true_pose_after": after}
+        return _step_record(0, kind=kind, final=final, true_pose_before=before, true_pose_after=after)
 
     still = [0.1, 0.2, 0.3]
     box = {"object": "box", "steps": [

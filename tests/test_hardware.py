@@ -11,6 +11,7 @@ from drake import lcmt_iiwa_command
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
+from wrt_drake import poses
 from wrt_drake.hardware import channels as ch
 from wrt_drake.hardware import loopback
 from wrt_drake.hardware.channels import HardwareFault
@@ -68,13 +69,16 @@ def _empty_frame():
 def test_the_loopback_episode_equals_the_direct_simulation():
     scenario = _scenario()
     direct = run_episode(scenario, "rrg-goal")
-    url = "memq://test_loopback_episode"
-    with loopback.simulated_robot(url) as lcm:
-        commands = _record(lcm, ch.ARM_COMMAND)
-        hardware = run_episode(scenario.with_changes(hardware=True, lcm_url=url), "rrg-goal")
+    bus = loopback.Loopback("memq://test_loopback_episode")
+    commands = _record(bus.lcm, ch.ARM_COMMAND)
+    hardware = run_episode(scenario.with_changes(hardware=True, lcm_url=bus.url), "rrg-goal", make_station=bus.station)
+    assert len(bus.drivers) == 1                                    # the simulated robot the station was given
     assert direct.status == hardware.status == "grasped" and direct.success and hardware.success
-    assert [(s["wrt"], s["final"], s["risk"], s["map_pose"]) for s in hardware.steps] == \
-        [(s["wrt"], s["final"], s["risk"], s["map_pose"]) for s in direct.steps]
+    assert [(s.wrt, s.final, s.risk, s.map_pose) for s in hardware.steps] == \
+        [(s.wrt, s.final, s.risk, s.map_pose) for s in direct.steps]
+    # The true poses around every action, recorded from the simulated robot behind the bus, are the direct ones.
+    assert [(s.true_pose_before, s.true_pose_after) for s in hardware.steps] == \
+        [(s.true_pose_before, s.true_pose_after) for s in direct.steps]
     assert len(direct.steps) >= 2                                   # the prior made it probe before grasping
     assert hardware.final_run.grasp_error == direct.final_run.grasp_error
     np.testing.assert_array_equal(hardware.final_belief.p, direct.final_belief.p)
@@ -91,10 +95,10 @@ def test_a_wam_grasp_over_the_loopback_equals_the_direct_simulation():
                                    "true_pose": {"x_m": 0.01, "y_m": -0.005, "theta_deg": 0.0}})
     direct_runner = StationRunner(scenario)
     direct = direct_runner.execute(direct_runner.station.goal_wrt(), direct_runner.station.X_WO_nominal, lift=True)
-    url = "memq://test_loopback_wam"
-    with loopback.simulated_robot(url):
-        runner = StationRunner(scenario.with_changes(hardware=True, lcm_url=url))
-        hardware = runner.execute(runner.station.goal_wrt(), runner.station.X_WO_nominal, lift=True)
+    bus = loopback.Loopback("memq://test_loopback_wam")
+    hardware_scenario = scenario.with_changes(hardware=True, lcm_url=bus.url)
+    runner = StationRunner(hardware_scenario, station=bus.station(hardware_scenario))
+    hardware = runner.execute(runner.station.goal_wrt(), runner.station.X_WO_nominal, lift=True)
     assert direct.success and hardware.success
     assert hardware.grasp_error == direct.grasp_error
     for a, b in zip(direct.observation.aspects, hardware.observation.aspects):
@@ -105,22 +109,67 @@ def test_a_wam_grasp_over_the_loopback_equals_the_direct_simulation():
         np.testing.assert_array_equal(a.X_WH_path, b.X_WH_path)
 
 
+def test_a_hardware_scenario_needs_its_station_and_the_loopback_its_bus():
+    scenario = _scenario(hardware=True, lcm_url="memq://test_needs_station")
+    with pytest.raises(ValueError, match="hardware scenario .* pass station=build_hardware_station"):
+        StationRunner(scenario)
+    with pytest.raises(ValueError, match="memq://test_other .* lcm_url: memq://test_needs_station"):
+        loopback.Loopback("memq://test_other").station(scenario)
+    with pytest.raises(ValueError, match="needs a memq:// URL"):
+        loopback.Loopback("udpm://239.255.76.67:7667")
+
+
+def test_the_loopback_needs_no_registry_and_the_interface_does_not_import_it():
+    import ast
+    import wrt_drake.hardware.interface as interface
+
+    tree = ast.parse(Path(interface.__file__).read_text())
+    imported = {node.module for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)} | \
+        {alias.name for node in ast.walk(tree) if isinstance(node, ast.Import) for alias in node.names}
+    assert "wrt_drake.hardware.loopback" not in imported and "wrt_drake.hardware.sim_driver" not in imported
+    names = [node.names for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)
+             and node.module == "wrt_drake.hardware"]
+    assert not any(alias.name == "loopback" for aliases in names for alias in aliases)
+
+
+def test_the_hardware_station_implements_the_station_protocol_and_knows_no_truth_on_a_real_robot():
+    from pydrake.systems.analysis import Simulator
+
+    from wrt_drake.hardware.lockstep import LockstepSimulator
+    from wrt_drake.systems.station_interface import Station
+
+    url = "memq://test_protocol_real"
+    real = build_hardware_station(_scenario(hardware=True, lcm_url=url), lcm=shared_lcm(url))
+    assert isinstance(real, Station) and not real.has_scene_graph and real.simulated_robot is None
+    assert not real.diagram.HasOutputPort("query_object")
+    assert np.all(np.isnan(real.X_WO(None))) and np.all(np.isnan(real.X_WH(None)))
+    simulator = Simulator(real.diagram)
+    assert real.wrap_simulator(simulator) is simulator
+    bus = loopback.Loopback("memq://test_protocol_loopback")
+    scenario = _scenario(hardware=True, lcm_url=bus.url)
+    behind = bus.station(scenario)
+    assert isinstance(behind, Station) and behind.simulated_robot is bus.drivers[0]
+    np.testing.assert_allclose(behind.X_WO(None), poses.planar_pose_matrix(*scenario.true_planar_pose()), atol=1e-12)
+    wrapped = behind.wrap_simulator(Simulator(behind.diagram))
+    assert isinstance(wrapped, LockstepSimulator) and wrapped.lockstep is behind.lockstep
+
+
 # ---------------------------------------------------------------------------------------------- safety
 def test_a_stale_status_stream_stops_motion_and_raises_naming_the_channel():
-    url = "memq://test_stale"
-    with loopback.simulated_robot(url) as lcm:
-        commands = _record(lcm, ch.ARM_COMMAND)
-        runner = StationRunner(_scenario(hardware=True, lcm_url=url))
-        request = ActionRequest(request_id=0, wrt=runner.station.goal_wrt(), X_WO=runner.station.X_WO_nominal)
-        runner.request_source.set_request(runner.source_context, request)
-        runner.simulator.AdvanceTo(0.3)                             # transit under way
-        lockstep = runner.station.stepper
-        lockstep.driver_running = False                              # the robot goes silent
-        t_stop = runner.context.get_time()
-        with pytest.raises(HardwareFault, match=r"status stream WAM_STATUS is stale: no new message for 0\.1\d* s"):
-            runner.simulator.AdvanceTo(t_stop + 1.0)
-        t_raised = runner.context.get_time()
-        lcm.HandleSubscriptions(0)
+    bus = loopback.Loopback("memq://test_stale")
+    commands = _record(bus.lcm, ch.ARM_COMMAND)
+    scenario = _scenario(hardware=True, lcm_url=bus.url)
+    runner = StationRunner(scenario, station=bus.station(scenario))
+    request = ActionRequest(request_id=0, wrt=runner.station.goal_wrt(), X_WO=runner.station.X_WO_nominal)
+    runner.request_source.set_request(runner.source_context, request)
+    runner.simulator.AdvanceTo(0.3)                                 # transit under way
+    lockstep = runner.station.lockstep
+    lockstep.driver_running = False                                  # the robot goes silent
+    t_stop = runner.context.get_time()
+    with pytest.raises(HardwareFault, match=r"status stream WAM_STATUS is stale: no new message for 0\.1\d* s"):
+        runner.simulator.AdvanceTo(t_stop + 1.0)
+    t_raised = runner.context.get_time()
+    bus.lcm.HandleSubscriptions(0)
     stale_after = runner.scenario.lcm_interface.stale_after_s
     assert t_stop + stale_after < t_raised <= t_stop + stale_after + 0.02
     times = np.array([m.utime * 1e-6 for m in commands])

@@ -166,3 +166,28 @@ def test_opening_fingers_that_closed_past_the_object_do_not_bat_it_away():
     X_WO = runner.X_WO()
     assert X_WO[2, 2] > np.cos(np.deg2rad(5.0))                       # still standing
     assert np.linalg.norm(X_WO[:2, 3] - after_probe[:2, 3]) < 0.01
+
+
+def test_the_simulated_station_implements_the_station_protocol_with_its_plant_as_the_truth():
+    from pydrake.systems.analysis import Simulator
+
+    from wrt_drake.systems.station import build_station
+    from wrt_drake.systems.station_interface import Station
+
+    station = build_station(_scenario("floating", "can", offset=(0.02, -0.01, 30.0)))
+    assert isinstance(station, Station) and station.has_scene_graph
+    assert station.diagram.HasOutputPort("query_object")          # what has_scene_graph promises the visualiser
+    simulator = Simulator(station.diagram)
+    assert station.wrap_simulator(simulator) is simulator           # nothing else to advance
+    context = simulator.get_context()
+    np.testing.assert_allclose(station.X_WO(context), poses.planar_pose_matrix(0.02, -0.01, np.deg2rad(30.0)),
+                               atol=1e-12)
+    np.testing.assert_allclose(station.X_WH(context), station.kinematics.hand_pose(station.kinematics.q_start),
+                               atol=1e-9)
+    np.testing.assert_array_equal(station.X_WO_nominal, np.eye(4))
+    assert station.goal_wrt().name == "goal"
+
+
+def test_a_runner_on_a_hardware_scenario_without_a_station_is_refused():
+    with pytest.raises(ValueError, match=r"hardware scenario \(hardware: true\) runs on the station the caller"):
+        StationRunner(_scenario(hardware=True, lcm_url="memq://test_refused"))

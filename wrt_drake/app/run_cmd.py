@@ -81,6 +81,7 @@ def main(args) -> int:
     from wrt_drake.app.common import load_cli_scenario
     from wrt_drake.app.simulate import apply_overrides, episode_summary, print_human, print_steps
     from wrt_drake.hardware.channels import HardwareFault
+    from wrt_drake.hardware.interface import build_hardware_station
     from wrt_drake.systems.closed_loop import run_episode
 
     scenario = apply_overrides(load_cli_scenario(args.scenario), args)
@@ -98,9 +99,10 @@ def main(args) -> int:
 
             print(f"dry run: nothing is sent on {scenario.lcm_url}; the hardware interface's commands go to a simulated "
                   f"robot on the in-process bus {DRY_RUN_URL}")
-            with loopback.simulated_robot(DRY_RUN_URL) as lcm:
-                printer = CommandPrinter(lcm, args.print_period)
-                episode = run_episode(scenario.with_changes(hardware=True, lcm_url=DRY_RUN_URL), args.policy, **kwargs)
+            bus = loopback.Loopback(DRY_RUN_URL)
+            printer = CommandPrinter(bus.lcm, args.print_period)
+            episode = run_episode(scenario.with_changes(hardware=True, lcm_url=DRY_RUN_URL), args.policy,
+                                  make_station=bus.station, **kwargs)
             print("commands that would have been sent: " + ", ".join(
                 f"{name} {n} messages (largest change between two: {printer.max_step[name]:.4f})"
                 for name, n in printer.count.items()))
@@ -108,9 +110,9 @@ def main(args) -> int:
             print(f"hardware: controller on {scenario.lcm_url}, waiting for the robot's status "
                   f"(up to {scenario.lcm_interface.first_message_timeout_s} s)", flush=True)
             kwargs["prepare"] = lambda runner: runner.simulator.set_target_realtime_rate(1.0)
-            episode = run_episode(scenario, args.policy, **kwargs)
+            episode = run_episode(scenario, args.policy, make_station=build_hardware_station, **kwargs)
             summary = {"policy": episode.policy, "status": episode.status, "actions": episode.actions,
-                       "steps": episode.steps}
+                       "steps": [step.to_record() for step in episode.steps]}
             print_steps(summary)
             final = episode.final_run
             felt = sorted(final.observation.contacts_by_sensor()) if final is not None and final.observation else []

@@ -109,7 +109,8 @@ def episode_summary(scenario: Scenario, episode, wall_time_s: float) -> dict:
         "true_pose": dict(zip(("x_m", "y_m", "theta_deg"), map(float, scenario.true_planar_pose() * [1, 1, 180 / np.pi]))),
         "message": "; ".join(episode.notes), "sim_time_s": 0.0, "object": scenario.object}
     summary.update(policy=episode.policy, status=episode.status, actions=episode.actions,
-                   success=bool(episode.success), steps=episode.steps, notes=episode.notes,
+                   success=bool(episode.success), steps=[step.to_record() for step in episode.steps],
+                   notes=episode.notes,
                    final_object_pose=dict(zip(("x_m", "y_m", "theta_deg"),
                                               map(float, episode.true_pose_final * [1, 1, 180 / np.pi]))),
                    final_map_pose=[float(v) for v in episode.final_belief.map_pose()])
@@ -129,6 +130,10 @@ def main(args) -> int:
     from wrt_drake.systems.episode import StationRunner
 
     scenario = apply_overrides(load_cli_scenario(args.scenario), args)
+    if scenario.hardware:
+        print("wrt-drake simulate: error: the scenario says hardware: true; simulate runs the simulated station "
+              "(use `wrt-drake run` for the hardware interface)", file=sys.stderr)
+        return 2
     if args.uncertainty:
         scenario = scenario.with_changes(belief=dataclasses.replace(scenario.belief, uncertainty=args.uncertainty))
     meshcat = None

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from wrt_drake.experiments.trial import as_trial, build_scenario, finish, identity_fields, pose_dict
+from wrt_drake.systems.episode_step import EpisodeStep
 
 
 def attempt_stem(trial_id: str) -> str:
@@ -48,8 +49,8 @@ def stand_in_trial(trial, duration_s: float = 0.0, success_rate: float = 0.7, at
         "true_pose": pose_dict(scenario.true_planar_pose()), "success": success,
         "status": "grasped",      # as a real episode's: the final grasp was executed (success says how it went)
         "failure_reason": None if success else "outside the goal region", "actions": 1,
-        "steps": [{"step": 0, "wrt": "goal", "kind": "goal", "final": True, "risk": draw, "map_pose": [0.0, 0.0, 0.0],
-                   "reason": "stand-in", "selection_time_s": 1e-3 * (trial.depth or 0.5)}],
+        "steps": [EpisodeStep(step=0, wrt="goal", kind="goal", final=True, risk=draw, map_pose=[0.0, 0.0, 0.0],
+                              reason="stand-in", selection_time_s=1e-3 * (trial.depth or 0.5)).to_record()],
         "grasp_error": None, "in_goal_region": success, "lifted": success, "notes": ["stand-in trial"]}
     return finish(record, start)
 

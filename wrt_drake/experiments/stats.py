@@ -12,6 +12,7 @@ import numpy as np
 from scipy.stats import beta
 
 from wrt_drake.belief.transition import POSE_METRIC_M_PER_RAD
+from wrt_drake.systems.episode_step import EpisodeStep
 
 INTERVAL_METHOD = "Clopper-Pearson (exact binomial)"
 CONFIDENCE = 0.90
@@ -104,6 +105,11 @@ def tradeoff_table(records, object_name: str, uncertainty: str) -> list[dict]:
     return rows
 
 
+def record_steps(record: dict) -> list[EpisodeStep]:
+    """The steps of a trial record (none for a record without steps, e.g. a trial that raised)."""
+    return [EpisodeStep.from_record(step) for step in record.get("steps") or []]
+
+
 def selection_time_table(records) -> list[dict]:
     """Action-selection time against search depth: per (policy, depth) of the search procedures, the wall
     time (s) the procedure took to choose the *first* action of each episode (as the paper reports), median,
@@ -113,9 +119,9 @@ def selection_time_table(records) -> list[dict]:
     searched = [r for r in records if r.get("depth") and r.get("steps")]
     keys = sorted({(r["policy"], int(r["depth"])) for r in searched}, key=lambda k: (_POLICY_ORDER.get(k[0], 9), k[1]))
     for policy, depth in keys:
-        cell = [r for r in searched if r["policy"] == policy and int(r["depth"]) == depth]
-        first = [r["steps"][0]["selection_time_s"] for r in cell if r["steps"][0].get("selection_time_s") is not None]
-        every = [s["selection_time_s"] for r in cell for s in r["steps"] if s.get("selection_time_s") is not None]
+        cell = [record_steps(r) for r in searched if r["policy"] == policy and int(r["depth"]) == depth]
+        first = [steps[0].selection_time_s for steps in cell if steps[0].selection_time_s is not None]
+        every = [s.selection_time_s for steps in cell for s in steps if s.selection_time_s is not None]
         if not first:
             continue
         q25, median, q75 = (float(v) for v in np.percentile(first, [25, 50, 75]))
@@ -138,11 +144,11 @@ def risk_calibration_table(records, bins=RISK_BINS) -> list[dict]:
     that ended without a final grasp (object lost, unreachable, error) are left out."""
     rows = []
     finals = [r for r in records if r.get("policy") != "open-loop" and r.get("steps")
-              and r["steps"][-1].get("final") and r.get("status") == "grasped"]
+              and record_steps(r)[-1].final and r.get("status") == "grasped"]
     edges = np.asarray(bins, dtype=float)
     for level in _ordered(r["uncertainty"] for r in finals):
         at_level = [r for r in finals if r["uncertainty"] == level]
-        risks = np.array([float(r["steps"][-1]["risk"]) for r in at_level])
+        risks = np.array([float(record_steps(r)[-1].risk) for r in at_level])
         failed = np.array([not r["success"] for r in at_level])
         which = np.clip(np.searchsorted(edges, risks, side="right") - 1, 0, len(edges) - 2)
         for b in range(len(edges) - 1):
@@ -162,10 +168,10 @@ def risk_calibration_table(records, bins=RISK_BINS) -> list[dict]:
 BUMP_THRESHOLD_M = 0.005
 
 
-def _motion(step) -> np.ndarray:
+def _motion(step: EpisodeStep) -> np.ndarray:
     """(dx m, dy m, dtheta rad, d_p m) of the object over one step, from its recorded true poses."""
-    before = np.asarray(step["true_pose_before"], dtype=float)
-    after = np.asarray(step["true_pose_after"], dtype=float)
+    before = np.asarray(step.true_pose_before, dtype=float)
+    after = np.asarray(step.true_pose_after, dtype=float)
     d = after - before
     d[2] = (d[2] + np.pi) % (2 * np.pi) - np.pi
     return np.append(d, np.sqrt(d[0] ** 2 + d[1] ** 2 + (POSE_METRIC_M_PER_RAD * d[2]) ** 2))
@@ -182,8 +188,8 @@ def bump_table(records, threshold_m: float = BUMP_THRESHOLD_M) -> list[dict]:
     ``sigma_stay``, which blurs each axis by that much)."""
     motions: dict[str, list] = {}
     for r in records:
-        for step in r.get("steps") or []:
-            if step.get("final") or step.get("kind") == "reorient" or "true_pose_before" not in step:
+        for step in record_steps(r):
+            if step.final or step.kind == "reorient" or step.true_pose_before is None:
                 continue
             motion = _motion(step)
             if np.all(np.isfinite(motion)):

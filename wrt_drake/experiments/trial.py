@@ -9,9 +9,10 @@ The record (units SI, angles in the names' units):
 - ``success`` (bool), ``status`` (the episode's: ``grasped``, ``unreachable``, ..., or ``error``),
   ``failure_reason`` (None on success; e.g. ``outside the goal region``, ``not held when lifted``,
   ``unreachable: ...``, or ``error: ExceptionType: message`` when the trial itself raised);
-- ``actions``: actions executed; ``steps``: one dict per decision, ``{step, wrt, kind, final, risk,
+- ``actions``: actions executed; ``steps``: one record per decision
+  (:meth:`~wrt_drake.systems.episode_step.EpisodeStep.to_record`: ``{step, wrt, kind, final, risk,
   map_pose: [x_m, y_m, theta_rad], reason, selection_time_s, grid_spacing: [m, m, rad] (the belief's cells),
-  true_pose_before, true_pose_after: [x_m, y_m, theta_rad] (the object around that action), outcome?}``;
+  outcome?, true_pose_before, true_pose_after: [x_m, y_m, theta_rad] (the object around that action)}``);
 - ``grasp_error`` (``dx, dy`` m, ``dtheta`` rad, ``dz`` m, ``tilt`` rad, or None), ``in_goal_region``,
   ``lifted``, ``notes``;
 - ``wall_time_s``: the whole trial's wall time (s), ``host``, ``pid``, ``finished_at`` (UTC, ISO 8601);
@@ -172,7 +173,7 @@ def run_trial(trial) -> dict:
         "status": episode.status,
         "failure_reason": failure_reason(episode),
         "actions": int(episode.actions),
-        "steps": [dict(step) for step in episode.steps],
+        "steps": [step.to_record() for step in episode.steps],
         "grasp_error": None if run is None or run.grasp_error is None else run.grasp_error.to_dict(),
         "in_goal_region": bool(run is not None and run.in_goal_region),
         "lifted": bool(run is not None and run.lifted),

@@ -22,6 +22,7 @@ from pathlib import Path
 
 from wrt_drake.cache import atomic_write_bytes
 from wrt_drake.experiments.stats import strategy_sort_key
+from wrt_drake.systems.episode_step import EpisodeStep
 
 #: The columns, in order. ``steps`` is ``wrt@risk`` per action, joined by ``;`` (risk empty when the
 #: strategy computes none); ``final_risk`` is the risk of the last step.
@@ -41,13 +42,13 @@ def _number(value) -> str:
 
 
 def _steps_text(steps) -> str:
-    return ";".join(f"{step['wrt']}@{_number(step.get('risk'))}" for step in steps)
+    return ";".join(f"{step.wrt}@{_number(step.risk)}" for step in steps)
 
 
 def trial_row(record: dict) -> dict:
     """The table's row for one trial record (a dict keyed by :data:`COLUMNS`, every value text)."""
     pose = record.get("true_pose") or {}
-    steps = record.get("steps") or []
+    steps = [EpisodeStep.from_record(step) for step in record.get("steps") or []]
     code = record.get("code") or {}
     return {
         "trial_id": record["trial_id"], "object": record["object"], "uncertainty": record["uncertainty"],
@@ -57,7 +58,7 @@ def trial_row(record: dict) -> dict:
         "true_y_m": _number(pose.get("y_m")), "true_theta_deg": _number(pose.get("theta_deg")),
         "success": "1" if record.get("success") else "0", "status": record.get("status") or "",
         "failure_reason": record.get("failure_reason") or "", "actions": str(record.get("actions", len(steps))),
-        "final_risk": _number(steps[-1].get("risk")) if steps else "", "steps": _steps_text(steps),
+        "final_risk": _number(steps[-1].risk) if steps else "", "steps": _steps_text(steps),
         "wall_time_s": _number(record.get("wall_time_s")), "commit": code.get("commit") or "",
     }
 

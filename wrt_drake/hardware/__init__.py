@@ -7,5 +7,6 @@
 * :mod:`~wrt_drake.hardware.safety` - the command filter between the controller and the publishers
   (joint limits, velocity limit, non-finite commands, stale or silent status streams);
 * :mod:`~wrt_drake.hardware.sim_driver` - the simulated robot on the far side of the same channels;
-* :mod:`~wrt_drake.hardware.loopback` - both in one process on a ``memq://`` bus, stepped in lockstep.
+* :mod:`~wrt_drake.hardware.lockstep` - the controller and an in-process simulated robot advanced tick by tick;
+* :mod:`~wrt_drake.hardware.loopback` - both in one process on a ``memq://`` bus (``Loopback(url).station``).
 """

@@ -41,6 +41,7 @@ from pydrake.systems.lcm import LcmInterfaceSystem, LcmPublisherSystem, LcmSubsc
 from wrt_drake import poses
 from wrt_drake.hardware import channels as ch
 from wrt_drake.hardware.channels import HardwareFault
+from wrt_drake.hardware.lockstep import Lockstep
 from wrt_drake.hardware.safety import CommandSafety, arm_limits, hand_limits
 from wrt_drake.objects.spec import ObjectSpec
 from wrt_drake.robot import barrett, hand_layout
@@ -126,11 +127,12 @@ class JointCommandEncoder(LeafSystem):
 
 @dataclass
 class HardwareStation:
-    """A built hardware-interface diagram and the handles a runner needs (see the module docstring).
+    """A built hardware-interface diagram and the handles a runner needs (see the module docstring; implements
+    :class:`~wrt_drake.systems.station_interface.Station`).
 
-    ``truth`` is the simulated robot behind the bus when there is one in this process (the loopback), which
-    knows the object's true pose; None on a real robot. ``stepper`` advances both in lockstep (loopback
-    only).
+    ``simulated_robot`` is the simulated robot behind the bus when there is one in this process (the loopback's
+    :class:`~wrt_drake.hardware.sim_driver.SimDriver`), which knows the true poses; None on a real robot, whose
+    true poses are unknown (NaN). ``lockstep`` then advances both tick by tick (:mod:`wrt_drake.hardware.lockstep`).
     """
 
     diagram: Diagram
@@ -142,8 +144,8 @@ class HardwareStation:
     subscribers: dict
     publishers: dict
     first_message_timeout_s: float
-    truth: object = None
-    stepper: object = None
+    simulated_robot: object = None
+    lockstep: Lockstep | None = None
     received: dict = field(default_factory=dict)
 
     def wait_for_first_messages(self, timeout_s: float | None = None):
@@ -192,26 +194,39 @@ class HardwareStation:
     def X_WO_nominal(self) -> np.ndarray:
         return poses.planar_pose_matrix(*self.scenario.nominal_pose.as_vector())
 
-    def X_WO(self) -> np.ndarray:
-        """The object's true pose if a simulated robot is behind the bus; NaN (unknown) on a real robot."""
-        return self.truth.X_WO() if self.truth is not None else np.full((4, 4), np.nan)
+    def X_WO(self, root_context=None) -> np.ndarray:
+        """The object's true pose if a simulated robot is behind the bus (at its time, which the lockstep keeps
+        equal to the controller's); NaN (unknown) on a real robot."""
+        return self.simulated_robot.X_WO() if self.simulated_robot is not None else np.full((4, 4), np.nan)
 
-    def X_WH(self) -> np.ndarray:
-        return self.truth.X_WH() if self.truth is not None else np.full((4, 4), np.nan)
+    def X_WH(self, root_context=None) -> np.ndarray:
+        """The palm's true pose, as :meth:`X_WO`."""
+        return self.simulated_robot.X_WH() if self.simulated_robot is not None else np.full((4, 4), np.nan)
+
+    @property
+    def has_scene_graph(self) -> bool:
+        """No SceneGraph: the robot is drawn from its measured joints."""
+        return False
+
+    def wrap_simulator(self, simulator):
+        """The controller's Simulator, or with a simulated robot behind the bus the lockstep around it."""
+        return simulator if self.lockstep is None else self.lockstep.wrap(simulator)
 
 
 def build_hardware_station(scenario: Scenario, object_spec: ObjectSpec | None = None,
-                           lcm: DrakeLcm | None = None) -> HardwareStation:
-    """The hardware station for ``scenario`` on ``lcm`` (default: the scenario's ``lcm_url``). When an
-    in-process simulated robot is registered for that URL (:func:`wrt_drake.hardware.loopback.simulated_robot`),
-    it is built first, on the same bus, with the same scenario, and stepped in lockstep with the controller."""
-    from wrt_drake.hardware import loopback
+                           lcm: DrakeLcm | None = None, simulated_robot=None) -> HardwareStation:
+    """The hardware station for ``scenario`` on ``lcm`` (default: the scenario's ``lcm_url``).
+    ``simulated_robot``, a :class:`~wrt_drake.hardware.sim_driver.SimDriver` on the same ``lcm`` built for the
+    same scenario, is the robot behind an in-process bus (see :mod:`wrt_drake.hardware.loopback`): it is stepped
+    in lockstep with the controller and gives the true poses."""
     from wrt_drake.systems.station import load_scenario_object, make_kinematics
 
     spec = object_spec or load_scenario_object(scenario)
     lcm = lcm or shared_lcm(scenario.lcm_url)
+    if simulated_robot is not None and simulated_robot.lcm is not lcm:
+        raise ValueError("the simulated robot must be on the hardware station's LCM bus (the same DrakeLcm)")
     config = scenario.lcm_interface
-    driver = loopback.driver_for(scenario, lcm, spec)   # None unless a loopback is registered for this bus
+    driver = simulated_robot
     kinematics = make_kinematics(scenario)
     n = kinematics.num_positions
 
@@ -266,7 +281,7 @@ def build_hardware_station(scenario: Scenario, object_spec: ObjectSpec | None = 
     for name in ch.STATUS_CHANNELS:
         lcm.Subscribe(name, lambda data, name=name: station.received.__setitem__(name, station.received[name] + 1))
     if driver is not None:
-        station.truth = driver
-        station.stepper = loopback.Lockstep(driver, station)
+        station.simulated_robot = driver
+        station.lockstep = Lockstep(driver, station)
         driver.publish_initial()   # the robot's first status, as a real robot's stream would already be there
     return station

@@ -49,6 +49,7 @@ from pydrake.perception import BaseField, Fields, PointCloud
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from wrt_drake.belief.grid import Belief
+from wrt_drake.systems.episode_step import executed_actions
 from wrt_drake.systems.stroke_text import text_segments
 
 PREFIX = "/wrt"
@@ -280,10 +281,9 @@ def status_lines(log, updates: int, belief: Belief) -> list[str]:
     lines = []
     if log is not None and log.steps:
         step = log.steps[-1]
-        executed = sum(1 for s in log.steps if s.get("outcome") != "unreachable")
-        kind = "GRASP" if step.get("final") else "PROBE"
-        lines.append(f"ACTION {executed}: {step['wrt']} ({kind})")
-        lines.append(f"RISK {step['risk']:.3f}")
+        kind = "GRASP" if step.final else "PROBE"
+        lines.append(f"ACTION {executed_actions(log.steps)}: {step.wrt} ({kind})")
+        lines.append(f"RISK {step.risk:.3f}")
         if log.done:
             lines.append(f"DONE: {log.status}")
     lines.append(f"UPDATES {updates}  MAP P {belief.p.max():.3f}")

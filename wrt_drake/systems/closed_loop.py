@@ -2,7 +2,15 @@
 
 ``run_episode(scenario, policy)`` builds the diagram, simulates from the initial belief until the
 decision procedure's final grasp has been executed and judged, and returns an :class:`EpisodeResult` with
-every step (the WRT chosen, the risk and MAP pose when it was chosen) and the outcome.
+every step (:class:`~wrt_drake.systems.episode_step.EpisodeStep`: the WRT chosen, the risk and MAP pose when
+it was chosen, the object's true pose around it) and the outcome.
+
+The episode's status is the decision log's (:mod:`wrt_drake.systems.decision`). An :class:`EpisodeWatch`
+observes the episode every ``STEP_S`` (:mod:`wrt_drake.systems.episode`): it runs each request the decision
+procedure issues to its end (:class:`~wrt_drake.systems.episode.WrtWatch`) and ends the episode in the log on
+what only the simulation knows: the object lost (:func:`object_lost`, from its true pose), the executor timing
+out, or the episode's simulated time passing :func:`episode_time_limit_s` while no request comes. The
+simulator's monitor stops the simulation at the observation point where the log says the episode is over.
 """
 
 from __future__ import annotations
@@ -19,9 +27,11 @@ from wrt_drake.objects.geometry import object_geometry
 from wrt_drake.planning.procedures import OpenLoop, RrgGoal, RrgInfo, prepare_search
 from wrt_drake.scenario import PlanarPose, Scenario
 from wrt_drake.systems.belief_estimator import BeliefEstimatorSystem
-from wrt_drake.systems.decision import DecisionProcedureSystem
-from wrt_drake.systems.episode import STEP_S, StationRunner, WrtRun
+from wrt_drake.systems.decision import GRASPED, DecisionProcedureSystem, episode_outcome
+from wrt_drake.systems.episode import StationRunner, WrtRun, WrtWatch
+from wrt_drake.systems.episode_step import UNREACHABLE, EpisodeStep, executed_actions
 from wrt_drake.systems.station import load_scenario_object
+from wrt_drake.systems.station_interface import Station
 from wrt_drake.task.library import goal_set_region, goal_wrt
 
 POLICIES = ("open-loop", "rrg-goal", "rrg-info", "rrg-info-entropy")
@@ -33,7 +43,7 @@ class EpisodeResult:
 
     policy: str
     status: str
-    steps: list
+    steps: list[EpisodeStep]
     final_run: WrtRun | None
     true_pose_initial: np.ndarray
     true_pose_final: np.ndarray
@@ -48,7 +58,7 @@ class EpisodeResult:
     @property
     def actions(self) -> int:
         """Actions executed (a WRT found unreachable, which moved nothing, does not count)."""
-        return sum(1 for step in self.steps if step.get("outcome") != "unreachable")
+        return executed_actions(self.steps)
 
 
 def object_wrts(spec, geometry) -> list:
@@ -143,13 +153,13 @@ def scenario_refinement(scenario: Scenario, prior: Belief):
     return None if refinement is None else replace(refinement, home=prior.grid)
 
 
-def with_true_poses(step: dict, before_after) -> dict:
+def with_true_poses(step: EpisodeStep, before_after) -> EpisodeStep:
     """A decision step with the object's true planar pose before and after its action (x m, y m, theta rad;
     simulation only: NaN on a real robot), what the bump model is fitted to."""
     if before_after is None:
-        return dict(step)
+        return step
     before, after = before_after
-    return dict(step, true_pose_before=[float(v) for v in before], true_pose_after=[float(v) for v in after])
+    return step.with_changes(true_pose_before=[float(v) for v in before], true_pose_after=[float(v) for v in after])
 
 
 def sample_true_pose(scenario: Scenario, belief: Belief) -> Scenario:
@@ -177,11 +187,11 @@ class EpisodeDiagram:
         return self.runner.diagram
 
 
-def add_meshcat_views(builder, station, executor, estimator_system, decision_system, meshcat, prior: Belief,
-                      geometry, scenario: Scenario) -> dict:
+def add_meshcat_views(builder, station: Station, executor, estimator_system, decision_system, meshcat,
+                      prior: Belief, geometry, scenario: Scenario) -> dict:
     """The belief visualiser (MAP ghost, belief cloud, last contacts, risk) wired to the estimator, the
-    executor and the decision procedure; and, for a station without a ``query_object`` port (hardware), a
-    view of the measured robot."""
+    executor and the decision procedure; and, for a station without a scene graph (hardware), a view of the
+    measured robot."""
     from wrt_drake.systems.belief_visualizer import BeliefMeshcatVisualizer
 
     views = {}
@@ -193,8 +203,8 @@ def add_meshcat_views(builder, station, executor, estimator_system, decision_sys
     builder.Connect(executor.GetOutputPort("result"), vis.GetInputPort("result"))
     builder.Connect(decision_system.GetOutputPort("log"), vis.GetInputPort("log"))
     views["belief_visualizer"] = vis
-    station_system = getattr(station, "diagram", station)
-    if not station_system.HasOutputPort("query_object"):
+    station_system = station.diagram
+    if not station.has_scene_graph:
         from wrt_drake.systems.measured_robot_view import add_measured_robot_view
         views["measured_robot_view"] = add_measured_robot_view(
             builder, scenario, station_system.GetOutputPort("arm.state_measured"),
@@ -203,9 +213,14 @@ def add_meshcat_views(builder, station, executor, estimator_system, decision_sys
 
 
 def build_episode_diagram(scenario: Scenario, policy: str = "rrg-goal", target_success: float = 0.9,
-                          meshcat=None, depth: int = 2) -> EpisodeDiagram:
-    """The closed loop of ``policy`` on the simulated station (see the module docstring), ready to simulate;
-    with a ``meshcat``, the robot and object (MeshcatVisualizer) and the belief (BeliefMeshcatVisualizer)."""
+                          meshcat=None, depth: int = 2, make_station=None) -> EpisodeDiagram:
+    """The closed loop of ``policy`` (see the module docstring), ready to simulate; with a ``meshcat``, the robot
+    and object (MeshcatVisualizer) and the belief (BeliefMeshcatVisualizer).
+
+    ``make_station(scenario, object_spec) -> Station`` builds the station, given the scenario with its true
+    pose drawn; by default the simulated station (a hardware scenario must give one, e.g.
+    :func:`wrt_drake.hardware.interface.build_hardware_station` or a
+    :class:`~wrt_drake.hardware.loopback.Loopback`'s ``station``)."""
     spec = load_scenario_object(scenario)
     prior = initial_belief(scenario.nominal_pose.as_vector(), scenario.belief.sigma(), scenario.belief.shape,
                            scenario.belief.num_sigma)
@@ -228,65 +243,123 @@ def build_episode_diagram(scenario: Scenario, policy: str = "rrg-goal", target_s
                                            object_geometry(spec), scenario))
         return dec
 
-    runner = StationRunner(scenario, object_spec=spec, meshcat=meshcat, controller=controller)
+    station = None if make_station is None else make_station(scenario, spec)
+    runner = StationRunner(scenario, station=station, object_spec=spec, meshcat=meshcat, controller=controller)
     view = parts.get("measured_robot_view")
-    if getattr(runner, "visualizer", None) is None and view is not None:
+    if runner.visualizer is None and view is not None:
         runner.visualizer = view.visualizer     # the robot's visualiser (to record a replay): the measured one
     return EpisodeDiagram(runner=runner, scenario=scenario, prior=prior, estimator=parts["estimator"],
                           decision=parts["decision"], belief_visualizer=parts.get("belief_visualizer"),
                           measured_robot_view=parts.get("measured_robot_view"))
 
 
+#: An episode's simulated time is bounded by this many executor time-outs (``execution.timeout_s``, see
+#: :func:`episode_time_limit_s`).
+EPISODE_TIMEOUTS = 12
+#: Statuses the episode runner ends an episode with (besides the executor's and the decision procedure's).
+OBJECT_LOST = "object_lost"
+TIME_LIMIT = "time_limit"
+
+
+def episode_time_limit_s(scenario: Scenario) -> float:
+    """The bound on an episode's simulated time (s): :data:`EPISODE_TIMEOUTS` executor time-outs. Every action
+    ends within one time-out (or ends the episode as ``timeout``) and the procedures stop after at most ten
+    actions, so an episode that passes this bound while waiting for the next request makes no progress: it
+    ends as :data:`TIME_LIMIT`."""
+    return EPISODE_TIMEOUTS * scenario.execution.timeout_s
+
+
+class EpisodeWatch:
+    """Observes a closed-loop episode at the observation points (see the module docstring).
+
+    It waits for request 0, 1, ... of the decision procedure in turn, watches each to its end
+    (:class:`~wrt_drake.systems.episode.WrtWatch`: the true poses before and after, the grasp judgement) and
+    then, at the same observation point, looks for the next. :meth:`observe` returns why the episode is over
+    once the decision log says so, else None. ``moved``: request id -> the object's true planar pose before and
+    after it ran; ``notes``: what happened besides the decisions; ``final_run``: the judged final grasp.
+    """
+
+    def __init__(self, runner: StationRunner, decision: DecisionProcedureSystem, time_limit_s: float):
+        self.runner, self.decision = runner, decision
+        self.decision_context = decision.GetMyMutableContextFromRoot(runner.context)
+        self.time_limit_s = runner.context.get_time() + time_limit_s
+        self.request_id = 0
+        self.request = None
+        self.watch: WrtWatch | None = None
+        self.moved: dict[int, tuple] = {}
+        self.notes: list[str] = []
+        self.final_run: WrtRun | None = None
+
+    def log(self):
+        return self.decision.log(self.decision_context)
+
+    def observe(self) -> str | None:
+        if self.watch is not None:
+            run = self.watch.observe()
+            if run is None:
+                return None
+            self.watch = None
+            self._ran(run)
+        if not self.log().done:
+            self._await_request()
+        now = self.runner.context.get_time()
+        if self.watch is None and not self.log().done and now > self.time_limit_s:
+            self._end(TIME_LIMIT, f"no request {self.request_id} from the decision procedure within the episode's "
+                                  f"time limit ({self.time_limit_s:g} s of simulated time)")
+        log = self.log()
+        return f"episode over: {log.status}" if log.done else None
+
+    def _await_request(self):
+        request = self.log().request
+        if request is not None and request.request_id == self.request_id:
+            self.request = request
+            self.watch = WrtWatch(self.runner, request.request_id, request.lift)
+
+    def _ran(self, run: WrtRun):
+        """What a finished request means for the episode (it goes on unless this ends it)."""
+        request, n = self.request, self.request.request_id
+        self.moved[n] = (poses.planar_pose_from_matrix(run.X_WO_before), poses.planar_pose_from_matrix(run.X_WO_after))
+        outcome = episode_outcome(request, run)
+        if outcome is None and run.status == UNREACHABLE:
+            self.notes.append(f"step {n}: {run.message}; choosing again")
+        elif outcome == GRASPED:
+            self.final_run = run
+            self._end(GRASPED)
+        elif outcome is not None:
+            self.notes.append(f"step {n}: {run.message}")
+            self._end(outcome, run.message)
+        else:
+            lost = object_lost(run.X_WO_after)
+            if lost:
+                self.notes.append(f"step {n} ({request.wrt.name}): {lost}; the episode cannot go on")
+                self._end(OBJECT_LOST, lost)
+                return
+        self.request_id = n + 1
+
+    def _end(self, status: str, reason: str = ""):
+        self.decision.end_episode(self.decision_context, status, reason)
+
+
 def run_episode(scenario: Scenario, policy: str = "rrg-goal", target_success: float = 0.9,
-                meshcat=None, prepare=None, depth: int = 2) -> EpisodeResult:
+                meshcat=None, prepare=None, depth: int = 2, make_station=None) -> EpisodeResult:
     """Simulate one episode of ``policy`` (see the module docstring). ``prepare(runner)``, if given, is called
-    once the diagram is built (e.g. to start a Meshcat recording or set a real-time rate)."""
+    once the diagram is built (e.g. to start a Meshcat recording or set a real-time rate); ``make_station`` as
+    for :func:`build_episode_diagram`."""
     start = time.perf_counter()
-    built = build_episode_diagram(scenario, policy, target_success=target_success, meshcat=meshcat, depth=depth)
+    built = build_episode_diagram(scenario, policy, target_success=target_success, meshcat=meshcat, depth=depth,
+                                  make_station=make_station)
     runner, scenario = built.runner, built.scenario
     if prepare is not None:
         prepare(runner)
-    decision = built.decision
-    decision_context = decision.GetMyMutableContextFromRoot(runner.context)
     estimator_system = built.estimator
     true_initial = poses.planar_pose_from_matrix(runner.X_WO())
-    final_run, status, notes = None, "running", []
-    moved: dict[int, tuple] = {}     # request id -> the object's true planar pose before and after it ran
-    deadline = scenario.execution.timeout_s * 12
-    for request_id in range(40):
-        while True:  # wait for the decision procedure to issue this request (or to stop)
-            log = decision.log(decision_context)
-            if log.done or (log.request is not None and log.request.request_id == request_id):
-                break
-            if runner.context.get_time() > deadline:
-                break
-            runner.simulator.AdvanceTo(runner.context.get_time() + STEP_S)
-        log = decision.log(decision_context)
-        if log.done or log.request is None or log.request.request_id != request_id:
-            status = log.status
-            break
-        run = runner.run_until_done(request_id, lift=log.request.lift)
-        moved[request_id] = (poses.planar_pose_from_matrix(run.X_WO_before),
-                             poses.planar_pose_from_matrix(run.X_WO_after))
-        if run.status == "unreachable" and not log.request.lift:
-            notes.append(f"step {request_id}: {run.message}; choosing again")
-            continue
-        if run.status != "done":
-            status = run.status
-            notes.append(f"step {request_id}: {run.message}")
-            break
-        if log.request.lift:
-            final_run, status = run, "grasped"
-            break
-        lost = object_lost(run.X_WO_after)
-        if lost:
-            status = "object_lost"
-            notes.append(f"step {request_id} ({log.request.wrt.name}): {lost}; the episode cannot go on")
-            break
-    log = decision.log(decision_context)
+    watch = EpisodeWatch(runner, built.decision, episode_time_limit_s(scenario))
+    if watch.observe() is None:      # at the start too: the first request may be there already
+        runner.advance_until(watch.observe)
+    log = watch.log()
     belief = estimator_system.memory(estimator_system.GetMyContextFromRoot(runner.context)).belief
-    steps = [with_true_poses(step, moved.get(step["step"])) for step in log.steps]
-    return EpisodeResult(policy=policy, status=status, steps=steps, final_run=final_run,
+    steps = [with_true_poses(step, watch.moved.get(step.step)) for step in log.steps]
+    return EpisodeResult(policy=policy, status=log.status, steps=steps, final_run=watch.final_run,
                          true_pose_initial=true_initial,
                          true_pose_final=poses.planar_pose_from_matrix(runner.X_WO()), final_belief=belief,
-                         wall_time_s=time.perf_counter() - start, notes=notes)
+                         wall_time_s=time.perf_counter() - start, notes=watch.notes)

@@ -3,8 +3,14 @@
 Inputs ``belief`` and ``updated_through`` (from the BeliefEstimatorSystem), ``result`` (from the executor).
 Outputs ``request`` (ActionRequest) and ``log`` (the EpisodeLog). It issues the first request from the
 initial belief, then waits until the executor has finished a request *and* the estimator has folded that
-result in, and decides again with the updated belief. A final decision (grasp and lift) ends the episode. The choice itself is made by a
-decision procedure of :mod:`wrt_drake.planning.procedures`; this system only owns the timing and the log.
+result in, and decides again with the updated belief. The choice itself is made by a decision procedure of
+:mod:`wrt_drake.planning.procedures`; this system owns the timing and the log.
+
+The log is the one owner of the episode's status (``done``, ``status``, ``reason``). The system ends the
+episode itself on the executor's outcomes (:func:`episode_outcome`: the final grasp lifted, or an action that
+failed); the episode runner ends it through :meth:`DecisionProcedureSystem.end_episode` on what only the
+simulation knows (the object lost, the executor timing out, the episode's time bound), and stops the
+simulator when the log says the episode is over.
 """
 
 from __future__ import annotations
@@ -17,20 +23,39 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
 from wrt_drake import poses
+from wrt_drake.systems.episode_step import UNREACHABLE, EpisodeStep, executed_actions
 from wrt_drake.systems.executor import ActionRequest
 from wrt_drake.task.observation import FINGER_ASPECTS
 from wrt_drake.task.wrt import GOAL
 
 
+#: ``EpisodeLog.status`` while the episode goes on; the final grasp lifted ends it as :data:`GRASPED`.
+RUNNING = "running"
+GRASPED = "grasped"
+
+
+def episode_outcome(request: ActionRequest, result) -> str | None:
+    """The status an executor ``result`` for ``request`` ends the episode with, or None if it goes on: the
+    final grasp done ends it as ``grasped``; an action that did not complete ends it with the executor's status,
+    except a probe found unreachable (nothing moved: the procedure chooses again)."""
+    if result.status == UNREACHABLE and not request.lift:
+        return None
+    if result.status != "done":
+        return result.status
+    return GRASPED if request.lift else None
+
+
 @dataclass
 class EpisodeLog:
-    """Every decision of the episode: step, WRT, risk at decision time, MAP pose, reason, the time taken to
-    choose (``selection_time_s``, wall-clock seconds), and the outcome."""
+    """Every decision of the episode (:class:`EpisodeStep`: step, WRT, risk at decision time, MAP pose, reason,
+    the time taken to choose, the outcome), the current request, and the episode's status: ``done`` once it is
+    over, ``status`` why (``running`` until then) and ``reason`` in words (empty when the status says it)."""
 
     steps: list = field(default_factory=list)
     request: ActionRequest | None = None
     done: bool = False
-    status: str = "running"
+    status: str = RUNNING
+    reason: str = ""
     excluded: frozenset = frozenset()   # WRTs found unreachable from the current belief (cleared after an action)
     held_at: tuple | None = None        # the pose of the goal probe whose grasp the hand now holds, if any
 
@@ -72,8 +97,21 @@ class DecisionProcedureSystem(LeafSystem):
     def log(self, context) -> EpisodeLog:
         return context.get_abstract_state(self._index).get_value()
 
+    def end_episode(self, context, status: str, reason: str = ""):
+        """End the episode in ``context`` (this system's context) with ``status`` (and ``reason``), between
+        simulator steps; no decision follows. An episode already over keeps its status: a different one raises
+        RuntimeError (two verdicts on one episode)."""
+        log = self.log(context)
+        if log.done:
+            if log.status != status:
+                raise RuntimeError(f"the episode already ended as {log.status!r}; cannot end it as {status!r}")
+            return
+        log = copy.deepcopy(log)
+        log.done, log.status, log.reason = True, status, reason
+        context.get_mutable_abstract_state(self._index).set_value(log)
+
     def _decide(self, log: EpisodeLog, belief, request_id: int):
-        executed = sum(1 for step in log.steps if step.get("outcome") != "unreachable")
+        executed = executed_actions(log.steps)
         start = time.perf_counter()
         decision = self._procedure.decide(belief, actions_taken=executed, exclude=log.excluded,
                                           held_at=log.held_at)
@@ -81,12 +119,11 @@ class DecisionProcedureSystem(LeafSystem):
         X_WO = poses.planar_pose_matrix(*decision.w_hat)
         log.request = ActionRequest(request_id=request_id, wrt=decision.wrt, X_WO=X_WO, lift=decision.final,
                                     in_place=decision.in_place)
-        log.steps.append({"step": request_id, "wrt": decision.wrt.name, "kind": decision.wrt.kind,
-                          "final": decision.final, "risk": decision.risk,
-                          **({"in_place": True} if decision.in_place else {}),
-                          "map_pose": [float(v) for v in decision.w_hat], "reason": decision.reason,
-                          "selection_time_s": selection_time_s,
-                          "grid_spacing": [float(v) for v in belief.grid.spacing]})
+        log.steps.append(EpisodeStep(step=request_id, wrt=decision.wrt.name, kind=decision.wrt.kind,
+                                     final=decision.final, risk=decision.risk, in_place=bool(decision.in_place),
+                                     map_pose=[float(v) for v in decision.w_hat], reason=decision.reason,
+                                     selection_time_s=selection_time_s,
+                                     grid_spacing=[float(v) for v in belief.grid.spacing]))
 
     def _update(self, context, state):
         log = self.log(context)
@@ -102,17 +139,17 @@ class DecisionProcedureSystem(LeafSystem):
         if result is None or result.request_id != current:
             return
         log = copy.deepcopy(log)
-        if result.status == "unreachable" and not log.request.lift:
+        outcome = episode_outcome(log.request, result)
+        if result.status == UNREACHABLE and not log.request.lift:
             # Nothing moved: skip this WRT for the current belief and choose again.
-            log.steps[-1] = dict(log.steps[-1], outcome="unreachable", message=result.message)
+            log.steps[-1] = log.steps[-1].with_changes(outcome=UNREACHABLE, message=result.message)
             log.excluded = log.excluded | {log.request.wrt.name}
             log.held_at = None          # the executor let go before it found the WRT unreachable
             self._decide(log, self._belief_port.Eval(context), current + 1)
-        elif result.status != "done":
-            log.done, log.status = True, result.status
-            log.steps[-1] = dict(log.steps[-1], outcome=result.message)
-        elif log.request.lift:
-            log.done, log.status = True, "grasped"
+        elif outcome is not None:
+            log.done, log.status = True, outcome
+            if outcome != GRASPED:
+                log.steps[-1] = log.steps[-1].with_changes(outcome=result.message)
         elif int(self._updated_port.Eval(context)[0]) == current:
             log.excluded = frozenset()
             log.held_at = held_grasp(log.request, result)

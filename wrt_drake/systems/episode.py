@@ -1,9 +1,16 @@
-"""Run one WRT on the simulated station inside Drake's Simulator and judge the grasp.
+"""Run WRTs on a station inside Drake's Simulator, observe them, and judge the grasp.
 
 ``execute_wrt(scenario, wrt, X_WO_assumed, lift=True)`` builds station + :class:`WrtExecutor`, simulates until
 the executor reports, and returns a :class:`WrtRun`: the observation, the object's true pose before and
 after (it may have been bumped), and for a final grasp whether it succeeded: the actual hand-object pose at
 the moment of lifting is inside the goal region, and the object rises with the hand.
+
+Observation points. A runner observes the simulation every :data:`STEP_S` of simulated time: it advances the
+simulator to the next point (``t + STEP_S`` from the last one) and an :class:`ObservationMonitor`, the
+simulator's monitor (``Simulator.set_monitor``), looks at the state there (the executor's phase and results,
+the true poses); the true poses recorded and the grasp judgement are sampled at these points and nowhere else.
+The monitor ends the simulation (``EventStatus.ReachedTermination``) at the point where what it watches is
+over: one WRT (:class:`WrtWatch`), or a whole episode (:mod:`wrt_drake.systems.closed_loop`).
 """
 
 from __future__ import annotations
@@ -13,20 +20,25 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import EventStatus
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder, EventStatus
 
 from wrt_drake import poses
 from wrt_drake.objects.spec import ObjectSpec
 from wrt_drake.scenario import Scenario
 from wrt_drake.systems.executor import ActionRequest, ExecutionResult, RequestSource, WrtExecutor
-from wrt_drake.systems.station import Station, build_station
+from wrt_drake.systems.station import build_station
+from wrt_drake.systems.station_interface import Station
 from wrt_drake.task.goal import GraspError, grasp_error, in_goal_region
 from wrt_drake.task.library import goal_region
 from wrt_drake.task.observation import Observation
 from wrt_drake.task.wrt import WorldRelativeTrajectory
 
+#: The observation period (s of simulated time): the runner looks at the simulation this often.
 STEP_S = 0.05
+#: A lifted object counts as held when the hand-object offset changed by less than this during the lift (m).
+HELD_OFFSET_M = 0.03
+#: ... and as risen when it rose by more than this fraction of the lift height.
+RISEN_FRACTION = 0.5
 
 
 @dataclass
@@ -50,71 +62,120 @@ class WrtRun:
         return self.status == "done" and self.in_goal_region and self.lifted
 
 
+class ObservationMonitor:
+    """The simulator's monitor: calls ``observe()`` at every observation point (see the module docstring) and
+    ends the simulation when it returns a reason (a str) to stop.
+
+    ``next_point_s`` is the next observation point, ``STEP_S`` after the last one (or after the start); the
+    runner advances the simulator to it (:meth:`StationRunner.advance_until`), so the simulator's last step
+    ends there. Between points the monitor does nothing. ``reason`` is what ended it (None before).
+    """
+
+    def __init__(self, observe, start_s: float):
+        self._observe = observe
+        self.next_point_s = start_s + STEP_S
+        self.reason: str | None = None
+
+    @property
+    def over(self) -> bool:
+        return self.reason is not None
+
+    def __call__(self, root_context) -> EventStatus:
+        t = root_context.get_time()
+        if self.over or t < self.next_point_s:
+            return EventStatus.DidNothing()
+        self.reason = self._observe()
+        if self.reason is not None:
+            return EventStatus.ReachedTermination(None, self.reason)
+        self.next_point_s = t + STEP_S
+        return EventStatus.DidNothing()
+
+
 class StationRunner:
     """A station + executor diagram, kept to run several requests (each from the start configuration).
+
+    ``station`` is any :class:`~wrt_drake.systems.station_interface.Station`; by default the simulated station
+    built for ``scenario`` (:func:`wrt_drake.systems.station.build_station`). A hardware scenario needs its
+    station passed in (the app layer builds it: :func:`wrt_drake.hardware.interface.build_hardware_station`, or
+    :class:`wrt_drake.hardware.loopback.Loopback` for a simulated robot behind an in-process bus).
 
     By default the requests come from a :class:`RequestSource` that :meth:`execute` sets; a ``controller``
     (``controller(builder, station, executor) -> system`` with a ``request`` output port) puts a decision
     procedure in the loop instead (see :mod:`wrt_drake.systems.closed_loop`).
-
-    With ``scenario.hardware`` the station is the LCM hardware interface
-    (:func:`wrt_drake.hardware.interface.build_hardware_station`) instead of the simulated station; the ground
-    truth (``X_WO``, ``X_WH``) then comes from the simulated robot behind the bus if there is one in this
-    process (the loopback, whose lockstep simulator replaces ``self.simulator``), and is NaN on a real robot.
     """
 
-    def __init__(self, scenario: Scenario, object_spec: ObjectSpec | None = None, meshcat=None,
-                 record_object_trace: bool = False, controller=None):
+    def __init__(self, scenario: Scenario, station: Station | None = None, object_spec: ObjectSpec | None = None,
+                 meshcat=None, record_object_trace: bool = False, controller=None):
+        if station is None:
+            if scenario.hardware:
+                raise ValueError("a hardware scenario (hardware: true) runs on the station the caller builds: pass "
+                                 "station=build_hardware_station(scenario) (wrt_drake.hardware.interface), or a "
+                                 "Loopback's station for a simulated robot behind an in-process bus")
+            station = build_station(scenario, object_spec=object_spec)
+        self.station: Station = station
         builder = DiagramBuilder()
-        if scenario.hardware:
-            from wrt_drake.hardware.interface import build_hardware_station
-            self.station = build_hardware_station(scenario, object_spec=object_spec)
-        else:
-            self.station: Station = build_station(scenario, object_spec=object_spec)
         builder.AddNamedSystem("station", self.station.diagram)
         self.executor = builder.AddNamedSystem("executor", WrtExecutor(self.station.kinematics, scenario.execution))
         if controller is None:
             self.request_source = builder.AddNamedSystem("request", RequestSource())
         else:
             self.request_source = controller(builder, self.station, self.executor)
-        station = self.station.diagram
+        station_diagram = self.station.diagram
         builder.Connect(self.request_source.GetOutputPort("request"), self.executor.GetInputPort("request"))
         for name in ("arm.state_measured", "hand.state_measured", "tactile"):
-            builder.Connect(station.GetOutputPort(name), self.executor.GetInputPort(name))
-        builder.Connect(self.executor.GetOutputPort("arm.position"), station.GetInputPort("arm.position"))
-        builder.Connect(self.executor.GetOutputPort("hand.position"), station.GetInputPort("hand.position"))
+            builder.Connect(station_diagram.GetOutputPort(name), self.executor.GetInputPort(name))
+        builder.Connect(self.executor.GetOutputPort("arm.position"), station_diagram.GetInputPort("arm.position"))
+        builder.Connect(self.executor.GetOutputPort("hand.position"), station_diagram.GetInputPort("hand.position"))
         self.visualizer = None
-        if meshcat is not None and station.HasOutputPort("query_object"):
+        if meshcat is not None and self.station.has_scene_graph:
             from pydrake.geometry import MeshcatVisualizer
-            self.visualizer = MeshcatVisualizer.AddToBuilder(builder, station.GetOutputPort("query_object"), meshcat)
+            self.visualizer = MeshcatVisualizer.AddToBuilder(
+                builder, station_diagram.GetOutputPort("query_object"), meshcat)
         self.diagram = builder.Build()
         self.diagram.set_name("wrt_episode")
-        self.simulator = Simulator(self.diagram)
-        self.context = self.simulator.get_mutable_context()
-        self.station_context = self.station.diagram.GetMyMutableContextFromRoot(self.context)
+        simulator = Simulator(self.diagram)
+        self.context = simulator.get_mutable_context()
+        self.station_context = station_diagram.GetMyMutableContextFromRoot(self.context)
         self.station.initialize(self.station_context)
-        self.plant_context = (self.station.plant.GetMyMutableContextFromRoot(self.context)
-                              if hasattr(self.station, "plant") else None)
         self.executor_context = self.executor.GetMyMutableContextFromRoot(self.context)
         self.source_context = self.request_source.GetMyMutableContextFromRoot(self.context)
         #: (time, X_WO) after every simulator step, when asked for (tests compare readings with the truth).
         self.object_trace: list[tuple[float, np.ndarray]] = []
+        self._monitors: list = []
         if record_object_trace:
-            def monitor(root_context):
+            def trace(root_context):
                 self.object_trace.append((root_context.get_time(), self.X_WO()))
                 return EventStatus.DidNothing()
-            self.simulator.set_monitor(monitor)
-        self.simulator.Initialize()
-        if getattr(self.station, "stepper", None) is not None:
-            self.simulator = self.station.stepper.wrap(self.simulator)
+            self._monitors.append(trace)
+        simulator.set_monitor(self._monitor)
+        simulator.Initialize()
+        #: What the runner advances: Drake's Simulator, or the station's wrapper around it (the loopback's
+        #: lockstep, which then calls the monitor after each tick of both sides).
+        self.simulator = self.station.wrap_simulator(simulator)
         self._next_id = 0
         self.scenario = scenario
 
+    def _monitor(self, root_context) -> EventStatus:
+        status = EventStatus.DidNothing()
+        for monitor in self._monitors:
+            status.KeepMoreSevere(monitor(root_context))
+        return status
+
+    def advance_until(self, observe) -> str:
+        """Simulate from now, observing every :data:`STEP_S` (``observe()`` at each observation point, see
+        :class:`ObservationMonitor`), until ``observe()`` returns a reason to stop; returns that reason."""
+        monitor = ObservationMonitor(observe, self.context.get_time())
+        self._monitors.append(monitor)
+        try:
+            while not monitor.over:
+                self.simulator.AdvanceTo(monitor.next_point_s)
+        finally:
+            self._monitors.remove(monitor)
+        return monitor.reason
+
     def X_WO(self) -> np.ndarray:
-        """The object's true pose now (simulation only)."""
-        if self.plant_context is None:
-            return self.station.X_WO()
-        return self.station.plant.EvalBodyPoseInWorld(self.plant_context, self.station.object_body).GetAsMatrix4()
+        """The object's true pose now (NaN where the station does not know it)."""
+        return self.station.X_WO(self.context)
 
     def X_WO_at(self, t: float) -> np.ndarray:
         """The object's true pose at time ``t`` from the recorded trace (the last step at or before ``t``)."""
@@ -124,11 +185,8 @@ class StationRunner:
         return self.object_trace[max(int(np.searchsorted(times, t + 1e-9)) - 1, 0)][1]
 
     def X_WH(self) -> np.ndarray:
-        """The hand's true pose now."""
-        if self.plant_context is None:
-            return self.station.X_WH()
-        palm = self.station.plant.GetBodyByName("bhand_palm", self.station.hand_instance)
-        return self.station.plant.EvalBodyPoseInWorld(self.plant_context, palm).GetAsMatrix4()
+        """The hand's true pose now (NaN where the station does not know it)."""
+        return self.station.X_WH(self.context)
 
     def execute(self, wrt: WorldRelativeTrajectory, X_WO_assumed: np.ndarray, lift: bool = False) -> WrtRun:
         """Run ``wrt`` instantiated at ``X_WO_assumed`` to completion; judge the grasp if ``lift``."""
@@ -139,46 +197,70 @@ class StationRunner:
 
     def run_until_done(self, request_id: int, lift: bool) -> WrtRun:
         """Simulate until the executor reports on request ``request_id`` (or the time-out); judge the grasp
-        if it is a final one: the hand-object pose when the lift starts, and whether the object rose with it."""
-        start_wall = time.perf_counter()
-        t_begin = self.context.get_time()
-        X_WO_before = self.X_WO()
-        region = goal_region(self.station.object_spec)
-        X_OH_at_lift = None
-        z_at_lift = None
-        result: ExecutionResult | None = None
-        deadline = t_begin + self.scenario.execution.timeout_s
-        while self.context.get_time() < deadline:
-            self.simulator.AdvanceTo(self.context.get_time() + STEP_S)
-            memory = self.executor.memory(self.executor_context)
-            if (lift and X_OH_at_lift is None and memory.phase in ("lift", "hold", "done")
-                    and memory.handled_id == request_id):
-                X_WO_now = self.X_WO()
-                X_OH_at_lift = poses.invert(X_WO_now) @ self.X_WH()
-                z_at_lift = X_WO_now[2, 3]
-            # Look the request up among all completed ones: in a closed loop the next request may already
-            # have started between two of these steps.
-            result = next((r for r in memory.completed if r.request_id == request_id), None)
-            if result is not None:
-                break
-        X_WO_after = self.X_WO()
+        if it is a final one (see :class:`WrtWatch`)."""
+        watch = WrtWatch(self, request_id, lift)
+        self.advance_until(lambda: None if watch.observe() is None else "the WRT ended")
+        return watch.run
+
+
+class WrtWatch:
+    """Watches one request through the executor, from now, at the observation points: its result (or the
+    executor's time-out, ``execution.timeout_s`` of simulated time), and for a final grasp the hand-object pose
+    ``X_OH = X_WO^-1 X_WH`` at the first point where the lift has begun. :meth:`observe` returns the
+    :class:`WrtRun` once the request is over (then also in ``run``), else None.
+
+    The grasp succeeded when the executor is done and lifted, ``X_OH`` at the lift is in the goal region, the
+    object stayed in the hand (``X_OH``'s position moved less than :data:`HELD_OFFSET_M`) and rose (by more
+    than :data:`RISEN_FRACTION` of the lift height).
+    """
+
+    def __init__(self, runner: StationRunner, request_id: int, lift: bool):
+        self.runner, self.request_id, self.lift = runner, request_id, lift
+        self._start_wall = time.perf_counter()
+        self.t_begin = runner.context.get_time()
+        self.X_WO_before = runner.X_WO()
+        self.deadline = self.t_begin + runner.scenario.execution.timeout_s
+        self._X_OH_at_lift = None
+        self._z_at_lift = None
+        self.run: WrtRun | None = None
+
+    def observe(self) -> WrtRun | None:
+        runner = self.runner
+        memory = runner.executor.memory(runner.executor_context)
+        if (self.lift and self._X_OH_at_lift is None and memory.phase in ("lift", "hold", "done")
+                and memory.handled_id == self.request_id):
+            X_WO_now = runner.X_WO()
+            self._X_OH_at_lift = poses.invert(X_WO_now) @ runner.X_WH()
+            self._z_at_lift = X_WO_now[2, 3]
+        # Look the request up among all completed ones: in a closed loop the next request may already have
+        # started between two observation points.
+        result = next((r for r in memory.completed if r.request_id == self.request_id), None)
+        if result is None and runner.context.get_time() < self.deadline:
+            return None
+        self.run = self._judge(result)
+        return self.run
+
+    def _judge(self, result: ExecutionResult | None) -> WrtRun:
+        runner, scenario = self.runner, self.runner.scenario
+        X_WO_after = runner.X_WO()
         run = WrtRun(status="timeout" if result is None else result.status,
                      message="" if result is None else result.message,
                      observation=None if result is None else result.observation,
-                     X_WO_before=X_WO_before, X_WO_after=X_WO_after,
-                     sim_time_s=self.context.get_time() - t_begin)
+                     X_WO_before=self.X_WO_before, X_WO_after=X_WO_after,
+                     sim_time_s=runner.context.get_time() - self.t_begin)
         if result is None:
-            phase = self.executor.memory(self.executor_context).phase
-            run.message = (f"the executor did not finish within {self.scenario.execution.timeout_s} s of simulated "
+            phase = runner.executor.memory(runner.executor_context).phase
+            run.message = (f"the executor did not finish within {scenario.execution.timeout_s} s of simulated "
                            f"time (stuck in phase {phase!r})")
-        if lift and result is not None and result.status == "done" and X_OH_at_lift is not None:
-            run.grasp_error = grasp_error(X_OH_at_lift, region)
+        if self.lift and result is not None and result.status == "done" and self._X_OH_at_lift is not None:
+            region = goal_region(runner.station.object_spec)
+            run.grasp_error = grasp_error(self._X_OH_at_lift, region)
             run.in_goal_region = in_goal_region(run.grasp_error, region)
-            X_OH_now = poses.invert(X_WO_after) @ self.X_WH()
-            stayed = np.linalg.norm(X_OH_now[:3, 3] - X_OH_at_lift[:3, 3]) < 0.03
-            rose = X_WO_after[2, 3] - z_at_lift > 0.5 * self.scenario.execution.lift_height_m
+            X_OH_now = poses.invert(X_WO_after) @ runner.X_WH()
+            stayed = np.linalg.norm(X_OH_now[:3, 3] - self._X_OH_at_lift[:3, 3]) < HELD_OFFSET_M
+            rose = X_WO_after[2, 3] - self._z_at_lift > RISEN_FRACTION * scenario.execution.lift_height_m
             run.lifted = bool(result.lifted and stayed and rose)
-        run.wall_time_s = time.perf_counter() - start_wall
+        run.wall_time_s = time.perf_counter() - self._start_wall
         return run
 
 

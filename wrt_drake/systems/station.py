@@ -1,7 +1,8 @@
 """The simulated Barrett station: MultibodyPlant(robot + table + object) + SceneGraph + drivers + tactile.
 
-``build_station(scenario)`` returns a :class:`Station` whose diagram exports the port contract that the
-hardware interface copies (a controller never knows which one it is wired to):
+``build_station(scenario)`` returns a :class:`SimulatedStation` (a
+:class:`~wrt_drake.systems.station_interface.Station`) whose diagram exports the port contract that the hardware
+interface copies (a controller never knows which one it is wired to):
 
 ==========================  =====  ==========================================================================
 port                        dir    meaning
@@ -52,8 +53,9 @@ START_HEIGHT = 0.40
 
 
 @dataclass
-class Station:
-    """A built station diagram and the handles a runner needs."""
+class SimulatedStation:
+    """A built simulated station diagram and the handles a runner needs (implements
+    :class:`~wrt_drake.systems.station_interface.Station`; the true poses come from its plant)."""
 
     diagram: Diagram
     plant: MultibodyPlant
@@ -87,6 +89,24 @@ class Station:
     @property
     def X_WO_nominal(self) -> np.ndarray:
         return poses.planar_pose_matrix(*self.scenario.nominal_pose.as_vector())
+
+    def X_WO(self, root_context) -> np.ndarray:
+        """The object's true pose (its body's pose in the plant) at ``root_context``."""
+        plant_context = self.plant.GetMyContextFromRoot(root_context)
+        return self.plant.EvalBodyPoseInWorld(plant_context, self.object_body).GetAsMatrix4()
+
+    def X_WH(self, root_context) -> np.ndarray:
+        """The palm's true pose at ``root_context``."""
+        palm = self.plant.GetBodyByName(barrett.HAND_PALM_BODY, self.hand_instance)
+        return self.plant.EvalBodyPoseInWorld(self.plant.GetMyContextFromRoot(root_context), palm).GetAsMatrix4()
+
+    @property
+    def has_scene_graph(self) -> bool:
+        return True
+
+    def wrap_simulator(self, simulator):
+        """The robot is in the diagram: Drake's Simulator advances everything."""
+        return simulator
 
 
 def load_scenario_object(scenario: Scenario) -> ObjectSpec:
@@ -242,7 +262,7 @@ def add_robot(plant: MultibodyPlant, scenario: Scenario) -> tuple[Parser, object
     return parser, arm, hand, list(barrett.WAM_JOINT_NAMES)
 
 
-def build_station(scenario: Scenario, object_spec: ObjectSpec | None = None) -> Station:
+def build_station(scenario: Scenario, object_spec: ObjectSpec | None = None) -> SimulatedStation:
     """Build the simulated station for ``scenario`` (see the module docstring for its ports)."""
     spec = object_spec or load_scenario_object(scenario)
     geometry = object_geometry(spec)
@@ -310,7 +330,7 @@ def build_station(scenario: Scenario, object_spec: ObjectSpec | None = None) -> 
     builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
     diagram = builder.Build()
     diagram.set_name(f"station({scenario.robot}, {spec.name})")
-    return Station(diagram=diagram, plant=plant, scene_graph=scene_graph, scenario=scenario, object_spec=spec,
-                   object_geometry=geometry, arm_instance=arm, hand_instance=hand, object_body=object_body,
-                   kinematics=kinematics, tactile=tactile, arm_interpolator=arm_interp,
-                   hand_interpolator=hand_interp, hand_targets=hand_targets)
+    return SimulatedStation(diagram=diagram, plant=plant, scene_graph=scene_graph, scenario=scenario,
+                            object_spec=spec, object_geometry=geometry, arm_instance=arm, hand_instance=hand,
+                            object_body=object_body, kinematics=kinematics, tactile=tactile,
+                            arm_interpolator=arm_interp, hand_interpolator=hand_interp, hand_targets=hand_targets)

@@ -1,0 +1,90 @@
+"""One decision of an episode, as a dataclass, and its record (the dict a results file holds).
+
+:class:`EpisodeStep` is what the decision procedure system logs and what an episode returns; JSON is made only
+at the file boundary, by :meth:`EpisodeStep.to_record` (and read back by :meth:`EpisodeStep.from_record`).
+The record's keys, in this order (units SI, angles in radians):
+
+``step, wrt, kind, final, risk, [in_place], map_pose, reason, selection_time_s, grid_spacing, [outcome],
+[message], [true_pose_before, true_pose_after]``
+
+- ``step`` the request id (0-based), ``wrt`` / ``kind`` the WRT chosen and its kind, ``final`` whether it is the
+  final grasp (a lift), ``risk`` the goal's risk ``rho(tau*(w_hat(b)), b)`` when it was chosen;
+- ``in_place`` (present only when true): the final grasp lifts the grasp the hand already holds;
+- ``map_pose``: the MAP pose ``w_hat = [x_m, y_m, theta_rad]`` the WRT was instantiated at; ``reason``: why
+  the procedure chose it; ``selection_time_s``: the wall time the choice took; ``grid_spacing``: the belief's
+  cell size ``[m, m, rad]``;
+- ``outcome`` / ``message`` (present only when the action did not complete): ``outcome`` is ``unreachable``
+  (with the executor's ``message``) or, for an action that ended the episode, the executor's message;
+- ``true_pose_before`` / ``true_pose_after`` (present once the action ran; simulation only, NaN on a real
+  robot): the object's true planar pose ``[x_m, y_m, theta_rad]`` around the action.
+
+Keys in brackets are omitted when absent, as are ``selection_time_s`` and ``grid_spacing`` in records older
+than those fields (read as None).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+#: The record's keys, in the order :meth:`EpisodeStep.to_record` writes them.
+RECORD_KEYS = ("step", "wrt", "kind", "final", "risk", "in_place", "map_pose", "reason", "selection_time_s",
+               "grid_spacing", "outcome", "message", "true_pose_before", "true_pose_after")
+REQUIRED_KEYS = ("step", "wrt", "kind", "final", "risk", "map_pose", "reason")
+#: ``outcome`` of an action the executor found unreachable (nothing moved; the procedure chooses again).
+UNREACHABLE = "unreachable"
+
+
+@dataclass(frozen=True)
+class EpisodeStep:
+    """One decision and what became of it (see the module docstring for every field)."""
+
+    step: int
+    wrt: str
+    kind: str
+    final: bool
+    risk: float
+    map_pose: list
+    reason: str
+    in_place: bool = False
+    selection_time_s: float | None = None
+    grid_spacing: list | None = None
+    outcome: str | None = None
+    message: str | None = None
+    true_pose_before: list | None = None
+    true_pose_after: list | None = None
+
+    @property
+    def executed(self) -> bool:
+        """Whether the action counts as executed (a WRT found unreachable moved nothing)."""
+        return self.outcome != UNREACHABLE
+
+    def with_changes(self, **changes) -> "EpisodeStep":
+        return replace(self, **changes)
+
+    def to_record(self) -> dict:
+        """The record (see the module docstring): the keys in :data:`RECORD_KEYS` order, absent ones left out."""
+        record = {}
+        for key in RECORD_KEYS:
+            value = getattr(self, key)
+            if key == "in_place":
+                if value:
+                    record[key] = True
+            elif value is not None:
+                record[key] = value
+        return record
+
+    @staticmethod
+    def from_record(record: dict) -> "EpisodeStep":
+        """The step a record describes; a missing required key or an unknown key raises ValueError naming it."""
+        missing = [key for key in REQUIRED_KEYS if key not in record]
+        unknown = sorted(set(record) - set(RECORD_KEYS))
+        if missing or unknown:
+            problems = ([f"missing {', '.join(missing)}"] if missing else []) + \
+                       ([f"unknown {', '.join(unknown)}"] if unknown else [])
+            raise ValueError(f"not an episode step record ({'; '.join(problems)}): {record!r}")
+        return EpisodeStep(**record)
+
+
+def executed_actions(steps) -> int:
+    """Actions executed among ``steps`` (a WRT found unreachable, which moved nothing, does not count)."""
+    return sum(1 for step in steps if step.executed)
