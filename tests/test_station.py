@@ -191,3 +191,9 @@ def test_the_simulated_station_implements_the_station_protocol_with_its_plant_as
 def test_a_runner_on_a_hardware_scenario_without_a_station_is_refused():
     with pytest.raises(ValueError, match=r"hardware scenario \(hardware: true\) runs on the station the caller"):
         StationRunner(_scenario(hardware=True, lcm_url="memq://test_refused"))
+
+
+def test_simulate_refuses_a_hardware_scenario_naming_the_command_to_use(capsys):
+    assert cli_main(["simulate", "--scenario", "hardware_floating_can"]) == 2
+    err = capsys.readouterr().err
+    assert "the scenario says hardware: true" in err and "use `wrt-drake run`" in err
