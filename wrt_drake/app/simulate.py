@@ -89,7 +89,8 @@ def episode_summary(scenario: Scenario, episode, wall_time_s: float) -> dict:
         "true_pose": dict(zip(("x_m", "y_m", "theta_deg"), map(float, scenario.true_planar_pose() * [1, 1, 180 / np.pi]))),
         "message": "; ".join(episode.notes), "sim_time_s": 0.0, "object": scenario.object}
     summary.update(policy=episode.policy, status=episode.status, actions=episode.actions,
-                   success=bool(episode.success), steps=episode.steps, notes=episode.notes,
+                   success=bool(episode.success), steps=[step.to_record() for step in episode.steps],
+                   notes=episode.notes,
                    final_object_pose=dict(zip(("x_m", "y_m", "theta_deg"),
                                               map(float, episode.true_pose_final * [1, 1, 180 / np.pi]))),
                    final_map_pose=[float(v) for v in episode.final_belief.map_pose()])
@@ -109,6 +110,10 @@ def main(args) -> int:
     from wrt_drake.systems.episode import StationRunner
 
     scenario = scenario_from_args(args)
+    if scenario.hardware:
+        print("wrt-drake simulate: error: the scenario says hardware: true; simulate runs the simulated station "
+              "(use `wrt-drake run` for the hardware interface)", file=sys.stderr)
+        return 2
     meshcat = None
     if args.meshcat or args.html:
         from wrt_drake.app.meshcat_output import start_meshcat
