@@ -10,7 +10,7 @@ SCIENCE_MODULES = [
     "wrt_drake.geometry.sdf", "wrt_drake.geometry.hand_points", "wrt_drake.geometry.penetration",
     "wrt_drake.geometry.swept_volume",
     "wrt_drake.task.wrt", "wrt_drake.task.observation", "wrt_drake.task.goal", "wrt_drake.task.library",
-    "wrt_drake.task.paths", "wrt_drake.task.geometric_execution",
+    "wrt_drake.task.paths", "wrt_drake.task.geometric_execution", "wrt_drake.task.execution_machine",
     "wrt_drake.belief.grid", "wrt_drake.belief.transition", "wrt_drake.belief.observation_model",
     "wrt_drake.belief.estimator",
 ]
