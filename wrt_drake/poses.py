@@ -102,7 +102,32 @@ def relative_planar(w_a, w_b) -> np.ndarray:
     return np.array([c * dx + s * dy, -s * dx + c * dy, float(wrap_angle(tb - ta))])
 
 
+def rotation_angle(R: np.ndarray):
+    """The angle (rad, in [0, pi]) of a rotation matrix, or of each of a stack of them (shape (..., 3, 3)):
+    ``arccos((tr R - 1) / 2)``, the cosine clipped into [-1, 1] against rounding."""
+    return np.arccos(np.clip((np.trace(R, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0))
+
+
 def rotation_angle_between(R_a: np.ndarray, R_b: np.ndarray) -> float:
-    """The angle (rad) of the rotation that takes ``R_a`` to ``R_b``."""
-    cos_angle = (np.trace(R_a.T @ R_b) - 1.0) / 2.0
-    return float(np.arccos(np.clip(cos_angle, -1.0, 1.0)))
+    """The angle (rad) of the rotation that takes ``R_a`` to ``R_b``: that of ``R_a^T R_b``."""
+    return float(rotation_angle(R_a.T @ R_b))
+
+
+def slerp_rotation(R0: np.ndarray, R1: np.ndarray, s: float) -> np.ndarray:
+    """Rotation a fraction ``s`` of the way from ``R0`` to ``R1`` along the geodesic:
+    ``R0 exp(s angle [k]x)``, with ``angle [k]x`` the axis-angle of ``R = R0^T R1`` (Rodrigues' formula
+    ``exp(a [k]x) = I + sin(a) [k]x + (1 - cos(a)) [k]x^2``). ``R0`` itself below 1e-9 rad; near a half
+    turn the axis comes from the symmetric part of ``R``."""
+    R = R0.T @ R1
+    angle = rotation_angle(R)
+    if angle < 1e-9:
+        return R0.copy()
+    if np.pi - angle < 1e-6:
+        # Axis from the symmetric part for a half-turn.
+        w, v = np.linalg.eigh((R + R.T) / 2.0)
+        axis = v[:, np.argmax(w)]
+    else:
+        axis = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) / (2.0 * np.sin(angle))
+    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    a = s * angle
+    return R0 @ (np.eye(3) + np.sin(a) * K + (1.0 - np.cos(a)) * K @ K)

@@ -13,8 +13,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from wrt_drake import poses
 from wrt_drake.geometry.hand_points import HAND_LINKS, hand_link_poses, hand_surface_points
-from wrt_drake.task.paths import slerp_rotation
 
 #: Bound on how far any hand point moves per radian of hand rotation, and per radian of a finger joint.
 HAND_RADIUS_M = 0.22
@@ -26,7 +26,7 @@ def _step_bounds(X: np.ndarray, q: np.ndarray) -> np.ndarray:
     ``|dt| + r_hand * angle(dR) + r_finger * max|dq|``."""
     dt = np.linalg.norm(np.diff(X[:, :3, 3], axis=0), axis=1)
     R = np.einsum("kji,kjl->kil", X[:-1, :3, :3], X[1:, :3, :3])
-    angle = np.arccos(np.clip((np.trace(R, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0))
+    angle = poses.rotation_angle(R)
     dq = np.max(np.abs(np.diff(q, axis=0)), axis=1) if q.shape[1] else np.zeros(len(dt))
     return dt + HAND_RADIUS_M * angle + FINGER_RADIUS_M * dq
 
@@ -52,7 +52,7 @@ def resample_path(X_WH_path: np.ndarray, hand_q_path: np.ndarray, max_step: floa
         for m in range(1, pieces):
             t = m / pieces
             X = np.eye(4)
-            X[:3, :3] = slerp_rotation(X0[:3, :3], X1[:3, :3], t)
+            X[:3, :3] = poses.slerp_rotation(X0[:3, :3], X1[:3, :3], t)
             X[:3, 3] = (1.0 - t) * X0[:3, 3] + t * X1[:3, 3]
             X_out.append(X)
             q_out.append((1.0 - t) * q0 + t * q1)

@@ -97,7 +97,7 @@ def time_path(q_path: np.ndarray, X_WH_path: np.ndarray, linear_speed: float, an
     for k in range(1, len(q_path)):
         dp = np.linalg.norm(X_WH_path[k][:3, 3] - X_WH_path[k - 1][:3, 3])
         R = X_WH_path[k - 1][:3, :3].T @ X_WH_path[k][:3, :3]
-        da = np.arccos(np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0))
+        da = poses.rotation_angle(R)
         dq = np.max(np.abs(q_path[k] - q_path[k - 1]) / v_max)
         times.append(times[-1] + max(dp / linear_speed, da / angular_speed, dq, 1e-4))
     return np.array(times)
