@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from wrt_drake.belief.grid import HIGH_UNCERTAINTY, LOW_UNCERTAINTY, Belief, PoseGrid, initial_belief
-from wrt_drake.belief.refinement import GridRefinement
+from wrt_drake.belief.refinement import GridRefinement, from_config
 from wrt_drake.scenario import BeliefConfig
 
 FINE = GridRefinement(half_extent=tuple(3 * np.asarray(LOW_UNCERTAINTY)))
@@ -97,7 +97,7 @@ def test_a_low_level_belief_follows_its_map_pose_on_its_own_grid():
     re-centred with its own grid's shape (the search prepared on that grid indexes it), never coarsened."""
     from dataclasses import replace
 
-    refinement = replace(BeliefConfig(uncertainty="low").refinement(), home=LOW)
+    refinement = replace(from_config(BeliefConfig(uncertainty="low")), home=LOW)
     assert refinement.shape != LOW.shape and refinement.same_cells(LOW)
     drifted = concentrated(LOW, (0.022, -0.02, 0.0), (0.003, 0.003, 0.02), np.random.default_rng(3))
     moved, how = refinement.apply(drifted)
@@ -128,21 +128,21 @@ def test_a_belief_is_coarsened_onto_its_home_grid_before_a_turn_mass_in_the_cont
 
 
 def test_the_scenario_names_the_refinement_or_turns_it_off():
-    on = BeliefConfig(uncertainty="high").refinement()
+    on = from_config(BeliefConfig(uncertainty="high"))
     # the low level's cells (its grid's spacing), over +-3 cm and 49 theta cells
     assert on.half_extent == pytest.approx((0.03, 0.03, np.deg2rad(9.0) * 49 / 25))
     assert on.shape == (31, 31, 49)
     assert np.allclose(on.window((0.0, 0.0, 0.0)).spacing, LOW.spacing)
-    assert BeliefConfig(uncertainty="high", refined_grid="off").refinement() is None
+    assert from_config(BeliefConfig(uncertainty="high", refined_grid="off")) is None
     # the low level itself is never refined (its cells are already the fine ones)
-    assert not BeliefConfig(uncertainty="low").refinement().finer_than(LOW)
+    assert not from_config(BeliefConfig(uncertainty="low")).finer_than(LOW)
 
 
 def test_a_belief_spread_over_three_theta_cells_of_the_high_grid_fits_the_window():
     """sigma_theta 4 deg on 7.2 deg cells: a fifth of the mass is in the MAP cell's theta neighbours, which
     a +-9 deg window covers by 5.4 / 7.2 only; the scenario's window (+-17.6 deg) holds them whole."""
     belief = concentrated(HIGH, (0.0, 0.0, 0.0), (0.004, 0.004, np.deg2rad(4.0)))
-    window = BeliefConfig(uncertainty="high").refinement()
+    window = from_config(BeliefConfig(uncertainty="high"))
     assert window.window_mass(belief, belief.map_pose()) >= 0.99
     assert FINE.window_mass(belief, belief.map_pose()) < 0.99
     refined, how = window.apply(belief)

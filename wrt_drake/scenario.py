@@ -14,7 +14,6 @@ from typing import Optional
 
 import numpy as np
 
-from wrt_drake.belief.refinement import GridRefinement
 from wrt_drake.typed_yaml import load_dataclass, load_yaml_file, non_negative, positive
 
 ROBOTS = ("floating", "wam")
@@ -156,19 +155,6 @@ class BeliefConfig:
     def refined_sigma(self) -> tuple[float, float, float] | None:
         """The standard deviations whose grid is the refined one, or None without an adaptive grid."""
         return None if self.refined_grid == "off" else self.sigma(self.refined_grid)
-
-    def refinement(self):
-        """The :class:`~wrt_drake.belief.refinement.GridRefinement` of ``refined_grid`` (None for ``off``): the
-        grid ``num_sigma`` standard deviations of that level each way with this belief's ``shape``, its theta
-        axis extended to ``2 n - 1`` cells of the same size (an odd count keeps a cell centred on the MAP)."""
-        sigma = self.refined_sigma()
-        if sigma is None:
-            return None
-        nx, ny, nt = self.shape
-        half = [self.num_sigma * v for v in sigma]
-        wide = 2 * nt - 1
-        half[2] *= wide / nt
-        return GridRefinement(half_extent=tuple(float(v) for v in half), shape=(int(nx), int(ny), int(wide)))
 
 
 @dataclass

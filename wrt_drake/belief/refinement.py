@@ -32,11 +32,15 @@ for the fine lattice (its offsets from the MAP pose) indexes it exactly.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from wrt_drake import poses
 from wrt_drake.belief.grid import DEFAULT_SHAPE, Belief, PoseGrid
+
+if TYPE_CHECKING:
+    from wrt_drake.scenario import BeliefConfig
 
 
 @dataclass(frozen=True)
@@ -159,3 +163,18 @@ class GridRefinement:
         if moved is None:
             return belief, None
         return moved, Refined(kind=kind, dropped_mass=dropped)
+
+
+def from_config(config: BeliefConfig) -> GridRefinement | None:
+    """The refinement a scenario's ``belief`` section asks for (None when ``refined_grid`` is ``off``): the
+    grid ``num_sigma`` standard deviations of the ``refined_grid`` level each way with the belief's ``shape``,
+    its theta axis extended to ``2 n - 1`` cells of the same size (an odd count keeps a cell centred on the
+    MAP pose), so its theta half extent is ``num_sigma sigma_theta (2 n - 1) / n``."""
+    sigma = config.refined_sigma()
+    if sigma is None:
+        return None
+    nx, ny, nt = config.shape
+    half = [config.num_sigma * v for v in sigma]
+    wide = 2 * nt - 1
+    half[2] *= wide / nt
+    return GridRefinement(half_extent=tuple(float(v) for v in half), shape=(int(nx), int(ny), int(wide)))

@@ -15,6 +15,7 @@ import numpy as np
 from wrt_drake import poses
 from wrt_drake.belief.estimator import StateEstimator
 from wrt_drake.belief.grid import Belief, initial_belief
+from wrt_drake.belief.refinement import from_config as refinement_from_config
 from wrt_drake.objects.geometry import object_geometry
 from wrt_drake.planning.procedures import OpenLoop, RrgGoal, RrgInfo, prepare_search
 from wrt_drake.scenario import PlanarPose, Scenario
@@ -139,7 +140,7 @@ def object_lost(X_WO: np.ndarray) -> str | None:
 def scenario_refinement(scenario: Scenario, prior: Belief):
     """The scenario's adaptive grid (None if ``belief.refined_grid`` is ``off``), coarsening onto the prior's
     grid before a re-orientation."""
-    refinement = scenario.belief.refinement()
+    refinement = refinement_from_config(scenario.belief)
     return None if refinement is None else replace(refinement, home=prior.grid)
 
 
