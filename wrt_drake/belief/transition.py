@@ -183,7 +183,7 @@ def _theta_mix(p, centres, thetas, inv_sigma):
                 total = 0.0
                 for c in range(nc):
                     d = thetas[c] - centres[i, j, k]
-                    d = (d + np.pi) % (2 * np.pi) - np.pi
+                    d = (d + np.pi) % (2 * np.pi) - np.pi  # poses.wrap_angle, written out for numba
                     w[c] = np.exp(-0.5 * (d * inv_sigma) ** 2)
                     total += w[c]
                 for c in range(nc):

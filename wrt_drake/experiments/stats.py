@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.stats import beta
 
+from wrt_drake import poses
 from wrt_drake.belief.transition import POSE_METRIC_M_PER_RAD
 
 INTERVAL_METHOD = "Clopper-Pearson (exact binomial)"
@@ -167,7 +168,7 @@ def _motion(step) -> np.ndarray:
     before = np.asarray(step["true_pose_before"], dtype=float)
     after = np.asarray(step["true_pose_after"], dtype=float)
     d = after - before
-    d[2] = (d[2] + np.pi) % (2 * np.pi) - np.pi
+    d[2] = poses.wrap_angle(d[2])
     return np.append(d, np.sqrt(d[0] ** 2 + d[1] ** 2 + (POSE_METRIC_M_PER_RAD * d[2]) ** 2))
 
 

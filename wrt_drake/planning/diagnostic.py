@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from wrt_drake import poses
 from wrt_drake.belief.grid import PoseGrid
 from wrt_drake.planning.nominal import NominalObservations, PATH_STEP_M
 from wrt_drake.planning.risk import goal_set
@@ -103,7 +104,7 @@ def diagnose(actions: list[tuple[str, NominalObservations]], grid: PoseGrid, reg
     c, s = np.cos(w_j[:, 2]), np.sin(w_j[:, 2])
     dx, dy = centre[0] - w_j[:, 0], centre[1] - w_j[:, 1]
     inverse = index.flat_index(c * dx + s * dy, -s * dx + c * dy,
-                               (centre[2] - w_j[:, 2] + np.pi) % (2 * np.pi) - np.pi)   # w_k relative to w_j
+                               poses.wrap_angle(centre[2] - w_j[:, 2]))   # w_k relative to w_j
     for name, nominal in actions:
         i_k = bhattacharyya(nominal, zero, offsets_from_k)      # tau instantiated at w_k
         i_j = bhattacharyya(nominal, zero, inverse)             # tau instantiated at w_j

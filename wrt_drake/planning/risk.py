@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from wrt_drake import poses
 from wrt_drake.belief.grid import Belief, PoseGrid
 from wrt_drake.task.goal import GoalRegion, inside_shape
 
@@ -120,7 +121,7 @@ def grasp_offsets(W: np.ndarray, w_hat, region: GoalRegion) -> tuple:
     dx, dy = p_W[0] - W[..., 0], p_W[1] - W[..., 1]
     cw, sw = np.cos(W[..., 2]), np.sin(W[..., 2])
     px, py = cw * dx + sw * dy, -sw * dx + cw * dy            # actual hand position in O of the cell
-    dtheta = (th - W[..., 2] + np.pi) % (2 * np.pi) - np.pi   # actual minus goal heading, about O's z
+    dtheta = poses.wrap_angle(th - W[..., 2])                 # actual minus goal heading, about O's z
     if region.symmetric:
         # Remove the rotation about O's axis (every turn of the goal is a goal): compare radii and heights.
         cr, sr = np.cos(-dtheta), np.sin(-dtheta)

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from wrt_drake import poses
 from wrt_drake.belief.grid import PoseGrid
 from wrt_drake.planning.reduction import REST, ReducedObservations
 from wrt_drake.planning.risk import goal_fraction, turned_poses
@@ -79,7 +80,7 @@ class OffsetIndex:
         c, s = np.cos(th), np.sin(th)
         dx, dy = cells[:, 0] - xh, cells[:, 1] - yh
         ox, oy = c * dx + s * dy, -s * dx + c * dy
-        ot = (cells[:, 2] - th + np.pi) % (2 * np.pi) - np.pi
+        ot = poses.wrap_angle(cells[:, 2] - th)
         return self.flat_index(ox, oy, ot)
 
     def flat_index(self, ox, oy, ot) -> np.ndarray:
@@ -152,7 +153,7 @@ class LookaheadSearch:
         y = com_y + sa * (cells[:, 0] - com_x) + ca * (cells[:, 1] - com_y)
         theta = cells[:, 2] + angle
         centre = np.asarray(self.grid.center)
-        flat = self.index.flat_index(x - centre[0], y - centre[1], (theta - centre[2] + np.pi) % (2 * np.pi) - np.pi)
+        flat = self.index.flat_index(x - centre[0], y - centre[1], poses.wrap_angle(theta - centre[2]))
         keep = flat >= 0                      # turned off the grid: that mass is lost to the model
         if not keep.any():
             return support, p
@@ -173,7 +174,7 @@ class LookaheadSearch:
         cells = self.index.cells[support[seen]]
         w = p[seen]
         centre_theta = cells[int(np.argmax(w)), 2]
-        coords = np.stack([cells[:, 0], cells[:, 1], (cells[:, 2] - centre_theta + np.pi) % (2 * np.pi) - np.pi], 1)
+        coords = np.stack([cells[:, 0], cells[:, 1], poses.wrap_angle(cells[:, 2] - centre_theta)], 1)
         mass = np.bincount(inverse, weights=w)
         first = np.stack([np.bincount(inverse, weights=w * coords[:, a]) for a in range(3)], 1) / mass[:, None]
         second = np.stack([np.bincount(inverse, weights=w * coords[:, a] ** 2) for a in range(3)], 1) / mass[:, None]
