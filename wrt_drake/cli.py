@@ -41,6 +41,8 @@ def _add_scenario_options(parser: argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from wrt_drake.planning.procedures import POLICIES
+
     parser = argparse.ArgumentParser(prog="wrt-drake", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
@@ -57,7 +59,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_scenario_options(simulate)
     simulate.add_argument("--offset", nargs=3, type=float, metavar=("DX_M", "DY_M", "DTHETA_DEG"),
                           help="true pose minus nominal pose: metres, metres, degrees (default 0 0 0)")
-    simulate.add_argument("--policy", choices=("open-loop", "rrg-goal", "rrg-info", "rrg-info-entropy"),
+    simulate.add_argument("--policy", choices=POLICIES,
                           help="run a whole episode with this decision procedure instead of one goal WRT: the true "
                                "pose is drawn from the initial belief with the seed (unless --offset gives it)")
     simulate.add_argument("--depth", type=int, default=2, metavar="D",
@@ -119,7 +121,7 @@ def build_parser() -> argparse.ArgumentParser:
     picture.add_argument("--out", metavar="FILE", required=True, help="FILE.svg, FILE.png, FILE.dot or FILE.gv")
     picture.add_argument("--max-depth", type=int, default=1, metavar="N",
                          help="levels of sub-diagrams to draw inside (default 1: the station as one box)")
-    picture.add_argument("--policy", choices=("open-loop", "rrg-goal", "rrg-info", "rrg-info-entropy"),
+    picture.add_argument("--policy", choices=POLICIES,
                          default="rrg-goal", help="the decision procedure in the loop (the wiring is the same)")
     picture.add_argument("--depth", type=int, default=1, metavar="D", help="with --policy rrg-info: search depth")
     picture.add_argument("--visualizers", action="store_true",

@@ -19,6 +19,8 @@ import time
 
 import numpy as np
 
+from wrt_drake.planning.procedures import POLICIES
+
 DRY_RUN_URL = "memq://wrt_drake_dry_run"
 
 
@@ -34,7 +36,7 @@ def add_parser(commands):
                     "Exit status 0 on a successful grasp (or a hardware episode that ended in a grasp), 1 otherwise, "
                     "2 on bad input, 3 on a hardware fault (stale or silent stream, refused reading).")
     _add_scenario_options(parser)
-    parser.add_argument("--policy", choices=("open-loop", "rrg-goal", "rrg-info", "rrg-info-entropy"),
+    parser.add_argument("--policy", choices=POLICIES,
                         default="rrg-goal", help="the decision procedure (default rrg-goal)")
     parser.add_argument("--depth", type=int, default=1, metavar="D", help="rrg-info search depth (default 1)")
     parser.add_argument("--uncertainty", choices=("low", "high", "none"), help="initial belief (default: the scenario's)")

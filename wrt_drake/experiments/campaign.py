@@ -25,12 +25,9 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from wrt_drake.planning.procedures import POLICIES, SEARCH_POLICIES
 from wrt_drake.scenario import ROBOTS, UNCERTAINTY_LEVELS
 
-#: The decision procedures a strategy can name (see :func:`wrt_drake.systems.closed_loop.make_procedure`).
-POLICIES = ("open-loop", "rrg-goal", "rrg-info", "rrg-info-entropy")
-#: Policies that search ahead and so take a depth.
-SEARCH_POLICIES = ("rrg-info", "rrg-info-entropy")
 #: Depth of ``rrg-info`` / ``rrg-info-entropy`` written without one (the paper's Fig. 4/5 use D = 2).
 DEFAULT_DEPTH = 2
 #: Version of the trial/record layout; part of the manifest so that old results are not silently mixed in.

@@ -13,10 +13,11 @@ from scipy.stats import beta
 
 from wrt_drake import poses
 from wrt_drake.belief.transition import POSE_METRIC_M_PER_RAD
+from wrt_drake.planning.procedures import POLICIES
 
 INTERVAL_METHOD = "Clopper-Pearson (exact binomial)"
 CONFIDENCE = 0.90
-_POLICY_ORDER = {"open-loop": 0, "rrg-goal": 1, "rrg-info": 2, "rrg-info-entropy": 3}
+_POLICY_ORDER = {policy: rank for rank, policy in enumerate(POLICIES)}
 
 
 def clopper_pearson(successes: int, trials: int, confidence: float = CONFIDENCE) -> tuple[float, float]:

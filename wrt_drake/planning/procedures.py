@@ -29,6 +29,11 @@ from wrt_drake.task.wrt import WorldRelativeTrajectory
 
 MAX_ACTIONS = 10
 
+#: The decision procedures by name, in the order tables and figures list them (see the module docstring).
+POLICIES = ("open-loop", "rrg-goal", "rrg-info", "rrg-info-entropy")
+#: Those that search ahead, and so take a lookahead depth.
+SEARCH_POLICIES = ("rrg-info", "rrg-info-entropy")
+
 
 @dataclass(frozen=True)
 class Decision:

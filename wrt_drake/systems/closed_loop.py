@@ -17,15 +17,13 @@ from wrt_drake.belief.estimator import StateEstimator
 from wrt_drake.belief.grid import Belief, initial_belief
 from wrt_drake.belief.refinement import from_config as refinement_from_config
 from wrt_drake.objects.geometry import object_geometry
-from wrt_drake.planning.procedures import OpenLoop, RrgGoal, RrgInfo, prepare_search
+from wrt_drake.planning.procedures import POLICIES, OpenLoop, RrgGoal, RrgInfo, prepare_search
 from wrt_drake.scenario import PlanarPose, Scenario
 from wrt_drake.systems.belief_estimator import BeliefEstimatorSystem
 from wrt_drake.systems.decision import DecisionProcedureSystem
 from wrt_drake.systems.episode import STEP_S, StationRunner, WrtRun
 from wrt_drake.systems.station import load_scenario_object
 from wrt_drake.task.library import goal_set_region, goal_wrt
-
-POLICIES = ("open-loop", "rrg-goal", "rrg-info", "rrg-info-entropy")
 
 
 @dataclass
