@@ -5,12 +5,6 @@ Swept path: the can's goal WRT at the nominal pose (hand 0.2 m above the stand-o
 +-0.15 m, +-0.15 m, +-90 deg and over +-0.03 m, +-0.03 m, +-9 deg. Prints the median and minimum of
 ``--repeats`` calls after JIT warm-up, without and with ``cap``.
 
-Then the kernel against the previous one (:func:`max_penetration_centre_bound`, node bound
-phi(c) - sqrt(3) r, parallel over theta), timed in the same run on the same inputs: every cell, with
-``cap``, and as in an episode (``cap`` and an ``active`` mask: the cells within 2 sigma of the paper's
-high-uncertainty prior, +-3 sigma grid); wall and CPU (all threads) ms per call, the ratio old / new, and
-the largest difference below ``cap`` (must be 0).
-
     python benchmarks/penetration.py [--object can] [--repeats 7] [--cap 0.01] [--builds]
 """
 
@@ -24,7 +18,7 @@ import time
 import numpy as np
 
 from wrt_drake.geometry.hand_points import swept_points
-from wrt_drake.geometry.penetration import candidate_points, max_penetration, max_penetration_centre_bound
+from wrt_drake.geometry.penetration import candidate_points, max_penetration
 from wrt_drake.geometry.sdf import signed_distance_grid
 from wrt_drake.objects.geometry import object_geometry
 from wrt_drake.objects.spec import list_objects, load_object
@@ -38,44 +32,6 @@ def timed(fn, repeats):
         fn()
         times.append(time.perf_counter() - start)
     return 1e3 * statistics.median(times), 1e3 * min(times)
-
-
-def timed_pair(old, new, repeats):
-    """Median wall and CPU ms per call of two functions, alternated call by call (after a warm-up each)."""
-    old(), new()
-    wall, cpu = {old: [], new: []}, {old: [], new: []}
-    for _ in range(repeats):
-        for fn in (old, new):
-            start, start_cpu = time.perf_counter(), time.process_time()
-            fn()
-            wall[fn].append(time.perf_counter() - start)
-            cpu[fn].append(time.process_time() - start_cpu)
-    return [(1e3 * statistics.median(wall[fn]), 1e3 * statistics.median(cpu[fn])) for fn in (old, new)]
-
-
-def compare_kernels(points, sdf, cap, repeats):
-    """Old vs new kernel per call on the two grids: every cell, with cap, and episode-like (cap, active)."""
-    sigma = np.array([0.05, 0.05, np.radians(30.0)])
-    print(f"kernel vs previous (ms per call, median of {repeats}; old = phi(c) - sqrt(3) r bound, parallel over "
-          f"theta; new = nearest-node bound, one thread):")
-    for half in (3 * sigma, (0.03, 0.03, np.radians(9.0))):
-        axes = [np.linspace(-e, e, n) for e, n in zip(half, (31, 31, 25))]
-        grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
-        active = (((grid / sigma) ** 2).sum(axis=-1) < 4.0) if half[0] > 0.1 else None
-        cases = [("every cell", None, None), (f"cap {cap}", cap, None)]
-        if active is not None:
-            cases.append((f"cap {cap}, {active.mean():.0%} active", cap, active))
-        for label, c, mask in cases:
-            run = [lambda f=f: f(points, *axes, sdf, active=mask, cap=c)
-                   for f in (max_penetration_centre_bound, max_penetration)]
-            (old_wall, old_cpu), (new_wall, new_cpu) = timed_pair(*run, repeats)
-            old, new = (f() for f in run)
-            limit = np.inf if c is None else c
-            below = old < limit
-            diff = float(np.abs(old - new)[below].max(initial=0.0))
-            print(f"  +-{half[0]:.2f} m +-{np.degrees(half[2]):2.0f} deg, {label:22s} old {old_wall:7.1f} "
-                  f"(cpu {old_cpu:7.1f})  new {new_wall:6.1f} (cpu {new_cpu:6.1f})  ratio {old_wall / new_wall:4.1f}x "
-                  f"wall, {old_cpu / new_cpu:4.1f}x cpu; max |diff| below cap {diff:.1e}")
 
 
 def main() -> None:
@@ -119,7 +75,6 @@ def main() -> None:
         print(f"grid +-{half[0]:.2f} m +-{np.degrees(half[2]):.0f} deg: {n} candidate points; first call "
               f"{first:.2f} s; median/min {full[0]:.1f}/{full[1]:.1f} ms, cap {args.cap} m "
               f"{capped[0]:.1f}/{capped[1]:.1f} ms")
-    compare_kernels(points, sdf, args.cap, args.repeats)
 
 
 if __name__ == "__main__":

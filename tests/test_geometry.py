@@ -12,8 +12,7 @@ from scipy.spatial import cKDTree
 from wrt_drake.geometry import hand_points as hp
 from wrt_drake.geometry import sdf as sdf_mod
 from wrt_drake.geometry import penetration as pen
-from wrt_drake.geometry.penetration import (max_penetration, max_penetration_centre_bound, max_penetration_reference,
-                                            nearest_face)
+from wrt_drake.geometry.penetration import max_penetration, max_penetration_reference, nearest_face
 from wrt_drake.geometry.sdf import exact_signed_distance, signed_distance_grid
 from wrt_drake.objects.geometry import object_geometry
 from wrt_drake.objects.spec import load_object
@@ -244,11 +243,11 @@ def hand_sweeps(geom):
     return {"approach": approach, "closing": closing}
 
 
-def episode_grids(rng):
+def episode_grids(rng, shapes=((21, 21, 13), (15, 15, 9))):
     """The paper's high-uncertainty pose grid (+-3 sigma, coarser) and a narrow one, each with an active mask
     like the estimator's (a blob of cells about a random centre)."""
     cases = []
-    for half, shape in (((0.15, 0.15, np.pi / 2), (21, 21, 13)), ((0.03, 0.03, np.radians(9.0)), (15, 15, 9))):
+    for half, shape in zip(((0.15, 0.15, np.pi / 2), (0.03, 0.03, np.radians(9.0))), shapes):
         xs, ys, thetas = (np.linspace(-e, e, n) for e, n in zip(half, shape))
         X, Y, T = np.meshgrid(xs, ys, thetas, indexing="ij")
         c = rng.uniform(-0.5, 0.5, 3) * half
@@ -258,25 +257,26 @@ def episode_grids(rng):
 
 
 @pytest.mark.parametrize("name", ["box", "can", "giant_tea_cup", "power_drill"])
-def test_kernel_equals_the_previous_one_on_real_sweeps(name, cache):
-    """The nearest-node bound prunes more, never wrongly: every value equals the previous kernel's, bit for
-    bit without cap, and below cap with it (above it both are >= cap)."""
+def test_kernel_equals_the_reference_on_real_sweeps_with_masks_and_cap(name, cache):
+    """On the hand's real sweeps (every 10th point, to keep the numpy reference affordable) over episode-like
+    grids and masks, the depths equal the reference's; with ``cap`` they do below it and are >= cap above."""
     geom, g = grid(name, cache)
     rng = np.random.default_rng(7)
     cap = 0.02  # the observation model's d_max = 4 sigma_p
-    seen = np.zeros(3, dtype=int)  # free cells, exact depths below cap, capped cells
+    seen = np.zeros(3, dtype=int)  # free cells, exact depths below cap, cells at or beyond cap
     for kind, pts in hand_sweeps(geom).items():
-        for xs, ys, thetas, blob in episode_grids(rng):
+        pts = pts[::10]
+        for xs, ys, thetas, blob in episode_grids(rng, shapes=((5, 5, 4), (4, 4, 3))):
+            ref = max_penetration_reference(pts, xs, ys, thetas, g)
+            seen += [np.sum(ref == 0), np.sum((ref > 0) & (ref < cap)), np.sum(ref >= cap)]
             for active in (None, blob):
-                old = max_penetration_centre_bound(pts, xs, ys, thetas, g, active=active)
-                seen += [np.sum(old == 0), np.sum((old > 0) & (old < cap)), np.sum(old >= cap)]
-                assert np.array_equal(max_penetration(pts, xs, ys, thetas, g, active=active), old)
-                new_capped = max_penetration(pts, xs, ys, thetas, g, active=active, cap=cap)
-                old_capped = max_penetration_centre_bound(pts, xs, ys, thetas, g, active=active, cap=cap)
-                assert np.array_equal(np.minimum(new_capped, cap), np.minimum(old, cap))
-                assert np.array_equal(np.minimum(old_capped, cap), np.minimum(old, cap))
-                assert np.all(new_capped[old >= cap] >= cap)
-    assert np.all(seen > 100), seen
+                expected = ref if active is None else np.where(active, ref, 0.0)
+                assert np.abs(max_penetration(pts, xs, ys, thetas, g, active=active) - expected).max() < 1e-12
+                capped = max_penetration(pts, xs, ys, thetas, g, active=active, cap=cap)
+                below = expected < cap
+                assert np.abs(capped[below] - expected[below]).max(initial=0.0) < 1e-12
+                assert np.all(capped[~below] >= cap)
+    assert np.all(seen > 5), seen
 
 
 def test_kernel_equals_the_numpy_reference_on_a_real_sweep(cache):
@@ -308,8 +308,8 @@ def test_node_bound_is_a_lower_bound(name, cache):
     q = np.clip(centres, lo, hi)
     bound = np.array([pen._lattice_lower_bound(g.values, *o, h, 1.0 / h, *qi, ri) for qi, ri in zip(q, radius)])
     assert np.all(bound <= g.distance(points))
-    large = radius >= 3 * h  # tighter there than the trilinear slope bound phi(q) - sqrt(3) r
-    assert np.all(bound[large] > (g.distance(q) - pen.LIPSCHITZ_3D * radius)[large])
+    large = radius >= 3 * h  # tighter there than the trilinear slope bound phi(q) - sqrt(3) r (float32 slack)
+    assert np.all(bound[large] > (g.distance(q) - np.sqrt(3.0) * (1.0 + 1e-4) * radius)[large])
     a = np.column_stack([rng.integers(0, m, 200000) for m in v.shape])
     b = np.clip(a + rng.integers(-37, 38, a.shape), 0, np.array(v.shape) - 1)
     gap = np.abs(v[tuple(a.T)] - v[tuple(b.T)])

@@ -25,8 +25,8 @@ never changes the result (the maximum is exact):
   sqrt(sum w_i |x_i - x_n|^2) = sqrt(|p - x_n|^2 + h^2 sum_a f_a (1 - f_a)) (f: p's fractions in its
   cell) <= sqrt((|c' - x_n| + r)^2 + 3 h^2 / 4). Beyond the lattice phi_O(p) >= phi_O(clamp(p)), and
   clamping is non-expansive. (A factor 1 + 1e-4 covers the float32 node values.) For a large node this
-  is about v_n - r, where the bound phi_O(c') - sqrt(3) r of the trilinear field's slope (used before,
-  kept in :func:`max_penetration_centre_bound`) is about v_n - 1.73 r; and it reads one node, not eight;
+  is about v_n - r, where the bound phi_O(c') - sqrt(3) r of the trilinear field's slope is about
+  v_n - 1.73 r; and it reads one node, not eight;
 * with ``cap``, a cell already deeper than ``cap`` is not evaluated further (its value is then only a
   lower bound >= cap; values below cap are exact).
 
@@ -47,12 +47,9 @@ from wrt_drake.geometry.point_tree import build_point_tree
 from wrt_drake.geometry.sdf import (SignedDistanceGrid, sample_distance, sample_distance_clamped,
                                     sample_distance_normal)
 
-# |d phi / d x_a| <= 1 for the trilinear interpolant of 1-Lipschitz samples, so |grad phi| <= sqrt 3
-# (slack for float32 node values).
-LIPSCHITZ_3D = math.sqrt(3.0) * (1.0 + 1e-4)
 # |v_i - v_j| <= |x_i - x_j| for the float32 node values of an exact distance, up to this factor.
 NODE_SLACK = 1.0 + 1e-4
-DEFAULT_LEAF_M = 0.008  # fastest on recorded episodes (box, drill, tea cup); 6 mm for the previous bound
+DEFAULT_LEAF_M = 0.008  # fastest on recorded episodes (box, drill, tea cup)
 
 
 _STACK = 512
@@ -182,111 +179,6 @@ def _max_penetration_kernel(pts, start, end, cstart, cend, centre, radius, roots
     return out
 
 
-# The previous kernel, kept as a second implementation for tests and benchmarks: the node bound
-# phi_O(c') - sqrt(3) r (the trilinear field's slope is at most sqrt 3), parallel over theta.
-
-
-@nb.njit(cache=True, inline="always")
-def _centre_node_bound(node, rcx, rcy, centre, radius, tx, ty, box, values, ox, oy, oz, h, gx1, gy1, gz1):
-    """Lower bound of phi_O over the node's sphere at the pose (R(-theta) t = (tx, ty)); inf if the
-    sphere misses the padded negative region (phi_O >= 0 there)."""
-    qx = rcx[node] - tx
-    qy = rcy[node] - ty
-    qz = centre[node, 2]
-    r = radius[node]
-    dx = max(box[0] - qx, 0.0, qx - box[3])
-    dy = max(box[1] - qy, 0.0, qy - box[4])
-    dz = max(box[2] - qz, 0.0, qz - box[5])
-    if dx * dx + dy * dy + dz * dz > r * r:
-        return np.inf
-    # phi at the centre clamped into the lattice box: projection onto a box is non-expansive, so
-    # phi(p) >= phi(clamp(q)) - L |p - q| for every p of the sphere, inside or beyond the lattice.
-    cx = min(max(qx, ox), gx1)
-    cy = min(max(qy, oy), gy1)
-    cz = min(max(qz, oz), gz1)
-    return sample_distance(values, ox, oy, oz, h, cx, cy, cz) - LIPSCHITZ_3D * r
-
-
-@nb.njit(cache=True, parallel=True)
-def _centre_bound_kernel(pts, start, end, cstart, cend, centre, radius, roots, xs, ys, thetas,
-                         values, ox, oy, oz, h, box, active, use_active, cap, out):
-    nt = thetas.shape[0]
-    nnodes = radius.shape[0]
-    npts = pts.shape[0]
-    gx1 = ox + (values.shape[0] - 1) * h
-    gy1 = oy + (values.shape[1] - 1) * h
-    gz1 = oz + (values.shape[2] - 1) * h
-    for k in nb.prange(nt):
-        c = math.cos(thetas[k])
-        s = math.sin(thetas[k])
-        # R(-theta) applied to node centres and points once per theta: p_O = R(-theta) p - R(-theta) t.
-        rcx = np.empty(nnodes)
-        rcy = np.empty(nnodes)
-        for m in range(nnodes):
-            rcx[m] = c * centre[m, 0] + s * centre[m, 1]
-            rcy[m] = -s * centre[m, 0] + c * centre[m, 1]
-        rpx = np.empty(npts)
-        rpy = np.empty(npts)
-        for p in range(npts):
-            rpx[p] = c * pts[p, 0] + s * pts[p, 1]
-            rpy[p] = -s * pts[p, 0] + c * pts[p, 1]
-        stack = np.empty(_STACK, dtype=np.int64)
-        stack_lb = np.empty(_STACK)
-        kids = np.empty(8, dtype=np.int64)
-        kids_lb = np.empty(8)
-        last = -1  # the deepest point of the previous cell: a warm start (a valid lower bound of best)
-        for i in range(xs.shape[0]):
-            for j in range(ys.shape[0]):
-                if use_active and not active[i, j, k]:
-                    continue
-                tx = c * xs[i] + s * ys[j]
-                ty = -s * xs[i] + c * ys[j]
-                best = 0.0
-                if last >= 0:
-                    d = sample_distance(values, ox, oy, oz, h, rpx[last] - tx, rpy[last] - ty, pts[last, 2])
-                    if -d > best:
-                        best = -d
-                sp = 0
-                for r in roots:
-                    lb = _centre_node_bound(r, rcx, rcy, centre, radius, tx, ty, box, values, ox, oy, oz, h,
-                                            gx1, gy1, gz1)
-                    if lb < 0.0:
-                        stack[sp] = r
-                        stack_lb[sp] = lb
-                        sp += 1
-                while sp > 0 and best < cap:
-                    sp -= 1
-                    node = stack[sp]
-                    if stack_lb[sp] >= -best:
-                        continue
-                    if cstart[node] < 0:  # leaf: its points
-                        for p in range(start[node], end[node]):
-                            d = sample_distance(values, ox, oy, oz, h, rpx[p] - tx, rpy[p] - ty, pts[p, 2])
-                            if -d > best:
-                                best = -d
-                                last = p
-                        continue
-                    nk = 0
-                    for child in range(cstart[node], cend[node]):
-                        lb = _centre_node_bound(child, rcx, rcy, centre, radius, tx, ty, box, values,
-                                                ox, oy, oz, h, gx1, gy1, gz1)
-                        if lb < -best:  # insertion, keeping kids_lb in decreasing order
-                            a = nk
-                            while a > 0 and kids_lb[a - 1] < lb:
-                                kids[a] = kids[a - 1]
-                                kids_lb[a] = kids_lb[a - 1]
-                                a -= 1
-                            kids[a] = child
-                            kids_lb[a] = lb
-                            nk += 1
-                    for a in range(nk):  # the lowest bound ends on top of the stack
-                        stack[sp] = kids[a]
-                        stack_lb[sp] = kids_lb[a]
-                        sp += 1
-                out[i, j, k] = best
-    return out
-
-
 def _check_axes(xs, ys, thetas):
     xs, ys, thetas = (np.ascontiguousarray(a, dtype=np.float64).ravel() for a in (xs, ys, thetas))
     for name, a in (("xs", xs), ("ys", ys)):
@@ -347,14 +239,6 @@ def max_penetration(points_W: np.ndarray, xs: np.ndarray, ys: np.ndarray, thetas
     leaf: side (m) of the leaf cells of the point octree (a tuning knob; the result does not depend on it).
     """
     return _search(_max_penetration_kernel, points_W, xs, ys, thetas, sdf, active, cap, leaf)
-
-
-def max_penetration_centre_bound(points_W: np.ndarray, xs: np.ndarray, ys: np.ndarray, thetas: np.ndarray,
-                                 sdf: SignedDistanceGrid, active: np.ndarray | None = None,
-                                 cap: float | None = None, leaf: float = 0.006) -> np.ndarray:
-    """:func:`max_penetration` with the previous kernel (node bound phi_O(c') - sqrt(3) r, parallel over
-    theta): the same values (below ``cap``); kept for tests and benchmarks."""
-    return _search(_centre_bound_kernel, points_W, xs, ys, thetas, sdf, active, cap, leaf)
 
 
 def max_penetration_reference(points_W: np.ndarray, xs: np.ndarray, ys: np.ndarray, thetas: np.ndarray,
