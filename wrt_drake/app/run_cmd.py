@@ -18,6 +18,8 @@ import time
 
 import numpy as np
 
+from wrt_drake.planning.procedures import POLICIES
+
 DRY_RUN_URL = "memq://wrt_drake_dry_run"
 
 
@@ -27,7 +29,7 @@ MAX_PRINT_PERIOD_S = 3600.0
 
 def add_parser(commands):
     from wrt_drake.app.option_types import MAX_SEARCH_DEPTH, PROBABILITY, SEARCH_DEPTH, Bounded
-    from wrt_drake.app.scenario_options import POLICIES, add_scenario_options
+    from wrt_drake.app.scenario_options import add_scenario_options
 
     parser = commands.add_parser(
         "run", help="run a whole episode against the station the scenario selects (simulated or LCM hardware)",

@@ -21,8 +21,7 @@ from wrt_drake.app.option_types import SEED
 from wrt_drake.scenario import (PlanarPose, Scenario, check_poses, offset_problems, table_problems)
 from wrt_drake.typed_yaml import ConfigError
 
-#: The decision procedures a command can run an episode with.
-POLICIES = ("open-loop", "rrg-goal", "rrg-info", "rrg-info-entropy")
+from wrt_drake.planning.procedures import POLICIES  # noqa: F401  (re-exported: the procedures a command runs)
 
 
 def add_scenario_options(parser: argparse.ArgumentParser):

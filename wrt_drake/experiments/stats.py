@@ -11,12 +11,14 @@ from __future__ import annotations
 import numpy as np
 from scipy.stats import beta
 
+from wrt_drake import poses
 from wrt_drake.belief.transition import POSE_METRIC_M_PER_RAD
+from wrt_drake.planning.procedures import POLICIES
 from wrt_drake.systems.episode_step import EpisodeStep
 
 INTERVAL_METHOD = "Clopper-Pearson (exact binomial)"
 CONFIDENCE = 0.90
-_POLICY_ORDER = {"open-loop": 0, "rrg-goal": 1, "rrg-info": 2, "rrg-info-entropy": 3}
+_POLICY_ORDER = {policy: rank for rank, policy in enumerate(POLICIES)}
 
 
 def clopper_pearson(successes: int, trials: int, confidence: float = CONFIDENCE) -> tuple[float, float]:
@@ -173,7 +175,7 @@ def _motion(step: EpisodeStep) -> np.ndarray:
     before = np.asarray(step.true_pose_before, dtype=float)
     after = np.asarray(step.true_pose_after, dtype=float)
     d = after - before
-    d[2] = (d[2] + np.pi) % (2 * np.pi) - np.pi
+    d[2] = poses.wrap_angle(d[2])
     return np.append(d, np.sqrt(d[0] ** 2 + d[1] ** 2 + (POSE_METRIC_M_PER_RAD * d[2]) ** 2))
 
 

@@ -23,8 +23,9 @@ import numpy as np
 from wrt_drake import poses
 from wrt_drake.belief.estimator import StateEstimator
 from wrt_drake.belief.grid import Belief, initial_belief
+from wrt_drake.belief.refinement import from_config as refinement_from_config
 from wrt_drake.objects.geometry import object_geometry
-from wrt_drake.planning.procedures import OpenLoop, RrgGoal, RrgInfo, prepare_search
+from wrt_drake.planning.procedures import POLICIES, OpenLoop, RrgGoal, RrgInfo, prepare_search
 from wrt_drake.scenario import PlanarPose, Scenario
 from wrt_drake.systems.belief_estimator import BeliefEstimatorSystem
 from wrt_drake.systems.decision import GRASPED, DecisionProcedureSystem, episode_outcome
@@ -33,8 +34,6 @@ from wrt_drake.systems.episode_step import UNREACHABLE, EpisodeStep, executed_ac
 from wrt_drake.systems.station import load_scenario_object
 from wrt_drake.systems.station_interface import Station
 from wrt_drake.task.library import goal_set_region, goal_wrt
-
-POLICIES = ("open-loop", "rrg-goal", "rrg-info", "rrg-info-entropy")
 
 
 @dataclass
@@ -149,7 +148,7 @@ def object_lost(X_WO: np.ndarray) -> str | None:
 def scenario_refinement(scenario: Scenario, prior: Belief):
     """The scenario's adaptive grid (None if ``belief.refined_grid`` is ``off``), coarsening onto the prior's
     grid before a re-orientation."""
-    refinement = scenario.belief.refinement()
+    refinement = refinement_from_config(scenario.belief)
     return None if refinement is None else replace(refinement, home=prior.grid)
 
 
