@@ -1,8 +1,13 @@
-"""Shared fixtures: a private cache folder per test session (derived data never touches the user's cache)."""
+"""Shared fixtures: a private cache folder per test session (derived data never touches the user's cache);
+the ``slow`` marker."""
 
 import os
 
 import pytest
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "slow: a long test (Drake episodes, building and installing the wheel)")
 
 
 @pytest.fixture(scope="session", autouse=True)

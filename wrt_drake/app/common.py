@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from wrt_drake import resources
 from wrt_drake.scenario import Scenario, load_scenario
 
-DIAGRAMS_DIR = Path(__file__).resolve().parents[2] / "diagrams"
+DIAGRAMS_DIR = resources.diagrams_dir()
 DEFAULT_SCENARIO = DIAGRAMS_DIR / "floating_can.yaml"
 
 

@@ -35,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
+from wrt_drake import resources
 from wrt_drake.experiments.campaign import DEFAULT_DEPTH, Trial
 from wrt_drake.scenario import BeliefConfig, PlanarPose, Scenario
 
@@ -102,7 +103,8 @@ def code_version() -> dict:
         package = version("wrt-drake")
     except PackageNotFoundError:
         package = None
-    return {"version": package, "commit": git_commit(Path(__file__).resolve().parents[2])}
+    checkout = resources.source_checkout()      # None for an installed wheel, even inside a checkout's venv
+    return {"version": package, "commit": git_commit(checkout) if checkout else None}
 
 
 def git_commit(root: Path) -> str | None:

@@ -48,7 +48,7 @@ from typing import Annotated, Any, Literal
 import numpy as np
 import yaml
 
-from wrt_drake import poses
+from wrt_drake import poses, resources
 from wrt_drake.typed_yaml import (
     ConfigError,
     FiniteFloat,
@@ -81,8 +81,8 @@ class UnknownObjectError(KeyError):
 
 
 def object_dir() -> Path:
-    """The folder holding the bundled object files (``<repo>/models/objects``)."""
-    return Path(__file__).resolve().parents[2] / "models" / "objects"
+    """The folder holding the bundled object files (``models/objects``, bundled package data)."""
+    return resources.models_dir() / "objects"
 
 
 # ----------------------------------------------------------------------------------------------

@@ -21,13 +21,12 @@ of B's origin in A, ``R_AB`` a rotation matrix. Frames used here:
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from wrt_drake import poses
+from wrt_drake import poses, resources
 
 # --------------------------------------------------------------------------------------------
 # WAM 7-DOF arm.
@@ -533,10 +532,8 @@ MODELS_PACKAGE = "wrt_drake_models"
 
 
 def models_dir() -> Path:
-    """Absolute path of the repository's ``models/`` folder (override: $WRT_DRAKE_MODELS)."""
-    env = os.environ.get("WRT_DRAKE_MODELS")
-    d = Path(env).expanduser().resolve() if env else Path(__file__).resolve().parents[2] / "models"
-    return d
+    """Absolute path of the ``models/`` folder (bundled package data; override: $WRT_DRAKE_MODELS)."""
+    return resources.models_dir()
 
 
 def model_path(name: str) -> Path:

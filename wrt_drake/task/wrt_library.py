@@ -55,7 +55,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from wrt_drake import poses
+from wrt_drake import poses, resources
 from wrt_drake.objects.spec import ObjectSpec
 from wrt_drake.task.library import goal_wrt
 from wrt_drake.task.wrt import GOAL, INFO, REORIENT, WorldRelativeTrajectory
@@ -78,8 +78,8 @@ class WrtFileError(ConfigError):
 
 
 def wrt_dir() -> Path:
-    """The folder of the hand-written WRT files (``<repo>/models/wrts``)."""
-    return Path(__file__).resolve().parents[2] / "models" / "wrts"
+    """The folder of the hand-written WRT files (``models/wrts``, bundled package data)."""
+    return resources.models_dir() / "wrts"
 
 
 # ----------------------------------------------------------------------------------------------
