@@ -32,7 +32,7 @@ ROOT = "wrt_drake"
 PACKAGE_DIR = Path(wrt_drake.__file__).resolve().parent
 
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("poses", "cache", "typed_yaml", "scenario", "contact_properties", "geometry", "objects", "robot"),
+    ("poses", "cache", "resources", "typed_yaml", "scenario", "contact_properties", "geometry", "objects", "robot"),
     ("task",),
     ("belief",),
     ("planning",),
