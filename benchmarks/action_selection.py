@@ -25,7 +25,7 @@ from wrt_drake.geometry.sdf import signed_distance_grid
 from wrt_drake.objects.geometry import object_geometry
 from wrt_drake.objects.spec import load_object
 from wrt_drake.planning.procedures import prepare_search
-from wrt_drake.task.library import goal_region
+from wrt_drake.task.object_goal import goal_grasp_region
 from wrt_drake.task.wrt_library import wrt_set
 
 PAPER_S = {1: 3.0, 2: 30.0, 3: 180.0}
@@ -43,7 +43,7 @@ def main():
     prior = initial_belief((0.0, 0.0, 0.0), HIGH_UNCERTAINTY)
     start = time.perf_counter()
     search = prepare_search(wrts, signed_distance_grid(geometry), prior.grid, np.array(HIGH_UNCERTAINTY),
-                            goal_region(spec))
+                            goal_grasp_region(spec))
     print(f"{len(wrts)} WRTs: {', '.join(w.name for w in wrts)}; nominal observations and reduction "
           f"{time.perf_counter() - start:.1f} s (cached after the first run); clusters per WRT: "
           f"{[a.observations.num_clusters for a in search.actions]}")

@@ -25,7 +25,7 @@ from wrt_drake.belief.grid import HIGH_UNCERTAINTY, Belief, PoseGrid
 from wrt_drake.belief.observation_model import unique_contacts
 from wrt_drake.belief.transition import POSE_METRIC_M_PER_RAD, bump_targets
 from wrt_drake.scenario import scenario_from_dict
-from wrt_drake.systems.episode import StationRunner
+from wrt_drake.systems.station_runner import StationRunner
 from wrt_drake.task.observation import ARM_ASPECT
 
 

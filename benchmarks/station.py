@@ -17,7 +17,7 @@ import time
 import os
 
 from wrt_drake.scenario import scenario_from_dict
-from wrt_drake.systems.episode import StationRunner
+from wrt_drake.systems.station_runner import StationRunner
 
 
 def measure(robot: str, obj: str, lift: bool, repeats: int) -> tuple[list[float], list[float], float]:

@@ -183,7 +183,7 @@ def test_stroke_text_covers_names_and_numbers():
 
 @pytest.mark.parametrize("robot", ["floating", "wam"])
 def test_the_measured_robot_view_follows_the_station(robot):
-    from wrt_drake.systems.episode import StationRunner
+    from wrt_drake.systems.station_runner import StationRunner
     from wrt_drake.systems.executor import RequestSource
     from wrt_drake.systems.measured_robot_view import add_measured_robot_view
 

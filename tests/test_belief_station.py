@@ -7,7 +7,7 @@ from wrt_drake import poses
 from wrt_drake.belief.estimator import StateEstimator
 from wrt_drake.belief.grid import Belief, PoseGrid
 from wrt_drake.scenario import scenario_from_dict
-from wrt_drake.systems.episode import StationRunner
+from wrt_drake.systems.station_runner import StationRunner
 from wrt_drake.task.wrt import INFO, WorldRelativeTrajectory
 
 TRUE_OFFSET = (0.012, -0.009, np.deg2rad(4.0))

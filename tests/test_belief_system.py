@@ -13,7 +13,7 @@ from wrt_drake.objects.spec import load_object
 from wrt_drake.systems.belief_estimator import SUMMARY_SIZE, BeliefEstimatorSystem
 from wrt_drake.systems.executor import ActionRequest, ExecutionResult
 from wrt_drake.task.geometric_execution import GeometricExecutor
-from wrt_drake.task.library import goal_wrt
+from wrt_drake.task.object_goal import goal_wrt
 
 
 @pytest.fixture(scope="module")

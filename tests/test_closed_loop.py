@@ -120,7 +120,7 @@ class _Ramp:
 def test_the_observation_monitor_observes_every_step_s_and_ends_the_simulation_where_observe_says():
     from pydrake.systems.analysis import Simulator
 
-    from wrt_drake.systems.episode import STEP_S, ObservationMonitor
+    from wrt_drake.systems.station_runner import STEP_S, ObservationMonitor
 
     simulator = Simulator(_Ramp())
     steps, observed = [], []

@@ -10,7 +10,7 @@ from wrt_drake.objects.geometry import object_geometry
 from wrt_drake.objects.spec import load_object
 from wrt_drake.planning.diagnostic import bhattacharyya, diagnose
 from wrt_drake.planning.nominal import nominal_observations
-from wrt_drake.task.library import goal_region
+from wrt_drake.task.object_goal import goal_grasp_region
 from wrt_drake.task.wrt_library import wrt_set
 
 GRID = PoseGrid.around((0.0, 0.0, 0.0), HIGH_UNCERTAINTY, shape=(21, 21, 13))
@@ -28,7 +28,7 @@ def box():
 
 def test_the_goal_wrt_alone_cannot_tell_the_long_axis_displacement(box):
     spec, wrts, nominal = box
-    report = diagnose(nominal[:1], GRID, goal_region(spec))
+    report = diagnose(nominal[:1], GRID, goal_grasp_region(spec))
     assert not report.holds
     unresolved = report.unresolved
     # Every unresolved pose is a displacement along the box's long axis (x) beyond the goal tolerance.
@@ -42,7 +42,7 @@ def test_an_end_touch_clears_the_flag(box):
     spec, wrts, nominal = box
     with_end = [(name, n) for (name, n), w in zip(nominal, wrts) if w.kind == "goal" or "end" in w.name]
     assert len(with_end) >= 2
-    assert diagnose(with_end, GRID, goal_region(spec)).holds
+    assert diagnose(with_end, GRID, goal_grasp_region(spec)).holds
 
 
 def test_the_coefficient_is_one_for_equal_and_zero_for_different_contact_sets(box):

@@ -13,7 +13,7 @@ from wrt_drake.objects.geometry import object_geometry
 from wrt_drake.objects.spec import load_object
 from wrt_drake.robot import hand_layout
 from wrt_drake.task.geometric_execution import GeometricExecutor
-from wrt_drake.task.library import goal_wrt
+from wrt_drake.task.object_goal import goal_wrt
 from wrt_drake.task.observation import ARM_ASPECT, FINGER_ASPECTS, Aspect, Contact, Observation
 from wrt_drake.task.wrt import INFO, approach_wrt
 

@@ -12,7 +12,7 @@ import pytest
 
 from wrt_drake.objects.spec import list_objects, load_object
 from wrt_drake.scenario import scenario_from_dict
-from wrt_drake.systems.episode import execute_wrt
+from wrt_drake.systems.station_runner import execute_wrt
 
 ROBOTS = ("floating", "wam")
 HALF_WIDTH_SIGN = {"floating": (1.0,), "wam": (-1.0,)}
@@ -102,9 +102,9 @@ def test_the_toblerone_turned_by_a_third_about_its_axis_is_grasped_as_at_home(k)
     import numpy as np
 
     from wrt_drake import poses
-    from wrt_drake.task.library import goal_region
+    from wrt_drake.task.object_goal import goal_grasp_region
 
-    region = goal_region(load_object("toblerone"))
+    region = goal_grasp_region(load_object("toblerone"))
     tx, ty, angle = region.symmetry_turns()[k]
     # The estimate X_WO = I (the nominal pose), the object at X_WO S_k.
     true_pose = {"x_m": tx, "y_m": ty, "theta_deg": float(np.rad2deg(poses.wrap_angle(angle)))}

@@ -20,7 +20,7 @@ from wrt_drake.hardware.safety import arm_limits
 from wrt_drake.robot import hand_layout
 from wrt_drake.scenario import scenario_from_dict
 from wrt_drake.systems.closed_loop import run_episode
-from wrt_drake.systems.episode import StationRunner
+from wrt_drake.systems.station_runner import StationRunner
 from wrt_drake.systems.executor import ActionRequest
 from wrt_drake.systems.station import make_kinematics
 

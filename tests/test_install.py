@@ -100,7 +100,7 @@ import wrt_drake
 from wrt_drake import resources
 from wrt_drake.experiments.trial import code_version
 from wrt_drake.objects.geometry import object_geometry
-from wrt_drake.objects.sdf import object_sdf
+from wrt_drake.objects.sdformat import object_sdf
 from wrt_drake.objects.spec import list_objects, load_object
 from wrt_drake.robot import drake_helpers
 

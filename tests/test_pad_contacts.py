@@ -23,7 +23,7 @@ from wrt_drake.objects.geometry import object_geometry
 from wrt_drake.objects.spec import load_object
 from wrt_drake.robot import barrett as B
 from wrt_drake.scenario import PlanarPose, Scenario
-from wrt_drake.systems.episode import StationRunner
+from wrt_drake.systems.station_runner import StationRunner
 from wrt_drake.task.wrt_library import wrt_set
 
 PADS = [s for s in B.SENSORS if s.kind == "pad"]

@@ -157,7 +157,7 @@ def test_the_estimator_refines_once_probes_have_concentrated_the_belief():
     from wrt_drake.objects.geometry import object_geometry
     from wrt_drake.objects.spec import load_object
     from wrt_drake.task.geometric_execution import GeometricExecutor
-    from wrt_drake.task.library import goal_wrt
+    from wrt_drake.task.object_goal import goal_wrt
     from wrt_drake.task.wrt_library import wrt_set
 
     spec = load_object("box")
@@ -185,7 +185,7 @@ def test_the_search_on_a_moved_window_is_the_search_on_the_window_at_the_origin(
     from wrt_drake.objects.geometry import object_geometry
     from wrt_drake.objects.spec import load_object
     from wrt_drake.planning.procedures import RrgInfo, prepare_search
-    from wrt_drake.task.library import goal_set_region
+    from wrt_drake.task.object_goal import goal_offset_region
     from wrt_drake.task.wrt_library import wrt_set
 
     spec = load_object("box")
@@ -194,7 +194,7 @@ def test_the_search_on_a_moved_window_is_the_search_on_the_window_at_the_origin(
     origin = small.window((0.0, 0.0, 0.0))
     sigma = np.asarray(small.half_extent) / 3
     search = prepare_search(wrt_set(spec, geometry), signed_distance_grid(geometry), origin, sigma,
-                            goal_set_region(spec))
+                            goal_offset_region(spec))
     p = concentrated(origin, (0.004, -0.002, 0.03), sigma / 2, np.random.default_rng(3)).p
     at_origin = search.search(p, 1, grid=origin)
     moved = small.window((0.31, -0.12, 0.0))
@@ -205,6 +205,6 @@ def test_the_search_on_a_moved_window_is_the_search_on_the_window_at_the_origin(
         search.search(p, 1, grid=HIGH)
     coarse = prepare_search(wrt_set(spec, geometry), signed_distance_grid(geometry),
                             PoseGrid.around((0.0, 0.0, 0.0), HIGH_UNCERTAINTY, shape=(15, 15, 9)),
-                            np.asarray(HIGH_UNCERTAINTY), goal_set_region(spec))
+                            np.asarray(HIGH_UNCERTAINTY), goal_offset_region(spec))
     procedure = RrgInfo(coarse, delta=0.1, refined_search=search)
     assert procedure.search_for(moved) is search and procedure.search_for(coarse.grid) is coarse

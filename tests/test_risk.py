@@ -9,7 +9,7 @@ from wrt_drake.objects.spec import load_object
 from wrt_drake.planning.procedures import RrgGoal
 from wrt_drake.planning.risk import goal_set, in_goal_set, risk
 from wrt_drake.task.goal import grasp_error, in_goal_region
-from wrt_drake.task.library import goal_region, goal_wrt
+from wrt_drake.task.object_goal import goal_grasp_region, goal_wrt
 
 
 LOPSIDED = (-0.0061, 0.0032, 0.041)   # a goal set's centre off zero: (ex m, ey m, etheta rad)
@@ -25,7 +25,7 @@ def test_the_goal_set_is_where_the_grasp_error_is_inside_the_goal_region(name, c
     also about a centre off zero and for the ellipsoid and diamond shapes."""
     from dataclasses import replace
 
-    region = replace(goal_region(load_object(name)), center=center, shape=shape)
+    region = replace(goal_grasp_region(load_object(name)), center=center, shape=shape)
     grid = PoseGrid.around((0.0, 0.0, 0.0), (0.02, 0.02, 0.2), shape=(11, 11, 9))
     rng = np.random.default_rng(0)
     for w_hat in [(0.0, 0.0, 0.0)] + [tuple(rng.normal(0, [0.01, 0.01, 0.1])) for _ in range(3)]:
@@ -37,14 +37,14 @@ def test_the_goal_set_is_where_the_grasp_error_is_inside_the_goal_region(name, c
 
 
 def test_risk_is_the_mass_outside_the_goal_set_and_falls_with_certainty():
-    region = goal_region(load_object("power_drill"))
+    region = goal_grasp_region(load_object("power_drill"))
     wide, narrow = initial_belief((0, 0, 0), HIGH_UNCERTAINTY), initial_belief((0, 0, 0), LOW_UNCERTAINTY)
     assert risk(wide, region) > risk(narrow, region) > 0.0
     point = np.zeros(narrow.grid.shape)
     point[narrow.map_index()] = 1.0
     assert risk(Belief(narrow.grid, point), region) == 0.0
     # Symmetric objects ignore orientation: all the mass at the right place but a wrong angle is still safe.
-    can = goal_region(load_object("can"))
+    can = goal_grasp_region(load_object("can"))
     turned = np.zeros(narrow.grid.shape)
     turned[15, 15, 0] = 1.0
     assert risk(Belief(narrow.grid, turned), can, w_hat=(0.0, 0.0, 0.0)) == 0.0
@@ -57,7 +57,7 @@ def test_the_symmetric_goal_set_agrees_with_the_judge_far_from_the_estimate(cent
     goal grasps) agree on poses near w_hat S_k^-1 for every k, w_hat at any heading; each k lets some in."""
     from dataclasses import replace
 
-    region = replace(goal_region(load_object("toblerone")), center=center, shape=shape)
+    region = replace(goal_grasp_region(load_object("toblerone")), center=center, shape=shape)
     rng = np.random.default_rng(1)
     inside_by_turn = [0, 0, 0]
     for _ in range(10):
@@ -80,7 +80,7 @@ def test_a_three_fold_symmetric_object_has_three_goal_grasps():
     the axis) it is not, and without the symmetry neither is."""
     from dataclasses import replace
 
-    region = goal_region(load_object("toblerone"))
+    region = goal_grasp_region(load_object("toblerone"))
     plain = replace(region, symmetry_order=1)
     (_, _, _), (tx, ty, angle), _ = region.symmetry_turns()
     assert angle == pytest.approx(2 * np.pi / 3) and np.hypot(tx, ty) == pytest.approx(0.0094 * np.sqrt(3), abs=1e-4)
@@ -106,7 +106,7 @@ def test_a_three_fold_symmetric_object_has_three_goal_grasps():
 
 def test_rrg_goal_grasps_when_the_risk_is_low_and_probes_otherwise():
     spec = load_object("power_drill")
-    procedure = RrgGoal(goal_wrt(spec), goal_region(spec), delta=0.1)
+    procedure = RrgGoal(goal_wrt(spec), goal_grasp_region(spec), delta=0.1)
     assert not procedure.decide(initial_belief((0, 0, 0), HIGH_UNCERTAINTY), actions_taken=0).final
     forced = procedure.decide(initial_belief((0, 0, 0), HIGH_UNCERTAINTY), actions_taken=9)
     assert forced.final and "forced" in forced.reason
@@ -115,12 +115,12 @@ def test_rrg_goal_grasps_when_the_risk_is_low_and_probes_otherwise():
     grid = PoseGrid.around((0, 0, 0), LOW_UNCERTAINTY)
     assert procedure.decide(Belief(grid, point), actions_taken=0).final
     with pytest.raises(ValueError, match="risk threshold"):
-        RrgGoal(goal_wrt(spec), goal_region(spec), delta=1.5)
+        RrgGoal(goal_wrt(spec), goal_grasp_region(spec), delta=1.5)
 
 
 def test_the_grasp_held_is_lifted_in_place_when_its_own_risk_is_below_the_threshold():
     spec = load_object("power_drill")
-    region = goal_region(spec)
+    region = goal_grasp_region(spec)
     point = np.zeros((31, 31, 25))
     point[15, 15, 12] = 1.0
     belief = Belief(PoseGrid.around((0, 0, 0), LOW_UNCERTAINTY), point)    # the object is at (0, 0, 0)
@@ -148,7 +148,7 @@ def test_a_cell_counts_only_with_the_part_of_it_inside_the_goal_set():
     # the object may be anywhere in that cell; about 6/10 of the cell lies inside, so the risk is about 0.4.
     from dataclasses import replace
 
-    region = replace(goal_region(load_object("power_drill")), x=0.003)
+    region = replace(goal_grasp_region(load_object("power_drill")), x=0.003)
     grid = PoseGrid.around((0.0, 0.0, 0.0), (0.05, 0.05, 0.1), shape=(31, 31, 5))
     assert grid.spacing[0] == pytest.approx(0.3 / 31)
     point = np.zeros(grid.shape)
@@ -165,10 +165,10 @@ def test_the_risk_counts_the_calibrated_goal_set_while_grasps_are_judged_by_the_
     from pathlib import Path
 
     from wrt_drake.systems.closed_loop import make_procedure
-    from wrt_drake.task.library import goal_set_region
+    from wrt_drake.task.object_goal import goal_offset_region
 
     drill = load_object("power_drill")
-    judged, counted = goal_region(drill), goal_set_region(drill)
+    judged, counted = goal_grasp_region(drill), goal_offset_region(drill)
     offsets = drill.goal_grasp.offset_tolerance
     assert (counted.x, counted.y, counted.theta) == pytest.approx((offsets.x_m, offsets.y_m,
                                                                    np.deg2rad(offsets.theta_deg)))
@@ -183,7 +183,7 @@ def test_the_risk_counts_the_calibrated_goal_set_while_grasps_are_judged_by_the_
     # An object without a calibrated goal set counts its tolerance box.
     own = load_object(Path(__file__).resolve().parents[1] / "models/objects/examples/l_block.yaml")
     assert own.goal_grasp.offset_tolerance is None
-    assert (goal_set_region(own).x, goal_set_region(own).theta) == (goal_region(own).x, goal_region(own).theta)
+    assert (goal_offset_region(own).x, goal_offset_region(own).theta) == (goal_grasp_region(own).x, goal_grasp_region(own).theta)
 
 
 @pytest.mark.parametrize("level", [HIGH_UNCERTAINTY, LOW_UNCERTAINTY])
@@ -195,9 +195,9 @@ def test_the_cell_fractions_skip_no_cell_that_brute_force_would_count(name, cent
     from dataclasses import replace
 
     from wrt_drake.planning.risk import CELL_SAMPLES, goal_fraction, in_goal_set
-    from wrt_drake.task.library import goal_set_region
+    from wrt_drake.task.object_goal import goal_offset_region
 
-    region = goal_set_region(load_object(name))
+    region = goal_offset_region(load_object(name))
     if center is not None:
         region = replace(region, center=center, shape=shape)
     grid = initial_belief((0.0, 0.0, 0.0), level).grid     # the coarse grid and the fine (refined) one

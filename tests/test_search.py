@@ -11,7 +11,7 @@ from wrt_drake.planning.nominal import nominal_observations
 from wrt_drake.planning.procedures import RrgInfo, prepare_search
 from wrt_drake.planning.reduction import REST
 from wrt_drake.robot import barrett
-from wrt_drake.task.library import goal_region, goal_wrt
+from wrt_drake.task.object_goal import goal_grasp_region, goal_wrt
 from wrt_drake.task.wrt_library import wrt_set
 
 SIGMA = np.array(HIGH_UNCERTAINTY)
@@ -22,7 +22,7 @@ def _search_for(name: str):
     spec = load_object(name)
     geometry = object_geometry(spec)
     return spec, prepare_search(wrt_set(spec, geometry), signed_distance_grid(geometry), GRID, SIGMA,
-                                goal_region(spec))
+                                goal_grasp_region(spec))
 
 
 @pytest.fixture(scope="module")
@@ -45,9 +45,9 @@ def test_the_search_leaf_is_the_risk_of_the_map_grasp(name, centre):
     hence the tolerance.)"""
     from wrt_drake.planning.risk import risk, turned_poses
     from wrt_drake.planning.search import LookaheadSearch
-    from wrt_drake.task.library import goal_set_region
+    from wrt_drake.task.object_goal import goal_offset_region
 
-    region = goal_set_region(load_object(name))
+    region = goal_offset_region(load_object(name))
     grid = PoseGrid(center=centre, half_extent=(0.03, 0.03, np.pi / 2), shape=(31, 31, 37))
     search = LookaheadSearch(grid, [], region)
     cells = grid.poses().reshape(-1, 3)
@@ -155,7 +155,7 @@ def test_on_the_drill_at_high_uncertainty_rrg_info_gathers_information(drill_sea
     spec, search = drill_search
     goal_only = diagnose([(search.actions[0].wrt.name, nominal_observations(
         search.actions[0].wrt, signed_distance_grid(object_geometry(spec)), GRID.poses().reshape(-1, 3)))],
-        GRID, goal_region(spec))
+        GRID, goal_grasp_region(spec))
     assert not goal_only.holds
     assert np.all(np.abs(goal_only.unresolved[:, :2]) < GRID.spacing[:2] / 2)     # pure turns
     procedure = RrgInfo(search, delta=0.1, depth=2)
@@ -175,7 +175,7 @@ def test_when_the_goal_grasp_is_out_of_the_wams_reach_rrg_info_reorients():
     assert feasible((0.0, 0.0, 0.0)) and not feasible((0.0, 0.0, np.deg2rad(30.0)))
     grid = PoseGrid.around((0.0, 0.0, 0.0), (0.02, 0.02, np.deg2rad(20.0)), shape=(11, 11, 13))
     search = prepare_search(wrt_set(spec, geometry), signed_distance_grid(geometry), grid,
-                            np.array([0.02, 0.02, np.deg2rad(20.0)]), goal_region(spec), feasible=feasible,
+                            np.array([0.02, 0.02, np.deg2rad(20.0)]), goal_grasp_region(spec), feasible=feasible,
                             com_O=geometry.center_of_mass)
     known = np.zeros(grid.shape)
     known[grid.index_of((0.0, 0.0, np.deg2rad(30.0)))] = 1.0

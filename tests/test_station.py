@@ -11,7 +11,7 @@ from wrt_drake import poses
 from wrt_drake.cli import main as cli_main
 from wrt_drake.objects.spec import list_objects, load_object
 from wrt_drake.scenario import scenario_from_dict
-from wrt_drake.systems.episode import StationRunner, execute_wrt
+from wrt_drake.systems.station_runner import StationRunner, execute_wrt
 from wrt_drake.task.observation import ARM_ASPECT
 from wrt_drake.task.wrt import INFO, WorldRelativeTrajectory
 

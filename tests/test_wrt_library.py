@@ -8,7 +8,7 @@ from wrt_drake.geometry.sdf import signed_distance_grid
 from wrt_drake.objects.geometry import object_geometry
 from wrt_drake.objects.spec import list_objects, load_object, object_dir
 from wrt_drake.scenario import scenario_from_dict
-from wrt_drake.systems.episode import StationRunner
+from wrt_drake.systems.station_runner import StationRunner
 from wrt_drake.systems.station import start_hand_pose
 from wrt_drake.task.geometric_execution import GeometricExecutor
 from wrt_drake.task.observation import ARM_ASPECT

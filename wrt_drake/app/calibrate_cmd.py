@@ -21,7 +21,7 @@ import numpy as np
 from wrt_drake import poses
 from wrt_drake.app.common import load_cli_scenario
 from wrt_drake.scenario import PlanarPose
-from wrt_drake.systems.episode import execute_wrt
+from wrt_drake.systems.station_runner import execute_wrt
 from wrt_drake.systems.station import load_scenario_object
 from wrt_drake.task.goal_calibration import calibrate_tolerance
 

@@ -13,7 +13,7 @@ from wrt_drake.objects.spec import load_object
 from wrt_drake.planning.diagnostic import diagnose
 from wrt_drake.planning.nominal import nominal_observations
 from wrt_drake.scenario import UNCERTAINTY_LEVELS
-from wrt_drake.task.library import goal_set_region
+from wrt_drake.task.object_goal import goal_offset_region
 from wrt_drake.task.wrt_library import wrt_set
 
 
@@ -27,7 +27,7 @@ def main(args) -> int:
     grid = PoseGrid.around((0.0, 0.0, 0.0), (sx, sy, np.deg2rad(st)), shape=tuple(args.shape))
     sdf = signed_distance_grid(geometry)
     nominal = [(w.name, nominal_observations(w, sdf, grid.poses().reshape(-1, 3))) for w in wrts]
-    report = diagnose(nominal, grid, goal_set_region(spec))
+    report = diagnose(nominal, grid, goal_offset_region(spec))
     if args.json:
         print(json.dumps({"object": spec.name, "wrts": [w.name for w in wrts], "holds": report.holds,
                           "non_goal_poses": len(report.non_goal),

@@ -107,7 +107,7 @@ def _serve_until_enter(meshcat):
 
 def main(args) -> int:
     from wrt_drake.app.scenario_options import scenario_from_args
-    from wrt_drake.systems.episode import StationRunner
+    from wrt_drake.systems.station_runner import StationRunner
 
     scenario = scenario_from_args(args)
     if scenario.hardware:

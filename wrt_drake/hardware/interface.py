@@ -187,7 +187,7 @@ class HardwareStation:
                           measured_hand, station_context.get_time())
 
     def goal_wrt(self):
-        from wrt_drake.task.library import goal_wrt
+        from wrt_drake.task.object_goal import goal_wrt
         return goal_wrt(self.object_spec)
 
     @property

@@ -6,7 +6,7 @@ with it as its ``simulated_robot`` (:func:`~wrt_drake.hardware.interface.build_h
 simulator advances both in lockstep (:mod:`wrt_drake.hardware.lockstep`, which says why the loopback reproduces
 the direct simulation exactly). Pass ``make_station=loopback.station`` to
 :func:`wrt_drake.systems.closed_loop.run_episode`, or ``station=loopback.station(scenario)`` to a
-:class:`~wrt_drake.systems.episode.StationRunner`.
+:class:`~wrt_drake.systems.station_runner.StationRunner`.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """The object layer: YAML object specs, their solid geometry and their SDFormat models (no pydrake)."""
 
 from wrt_drake.objects.geometry import BrokenMeshError, ObjectGeometry, build_geometry, object_geometry
-from wrt_drake.objects.sdf import object_sdf
+from wrt_drake.objects.sdformat import object_sdf
 from wrt_drake.objects.spec import (
     ObjectSpec,
     ObjectSpecError,

@@ -6,8 +6,8 @@ every step (:class:`~wrt_drake.systems.episode_step.EpisodeStep`: the WRT chosen
 it was chosen, the object's true pose around it) and the outcome.
 
 The episode's status is the decision log's (:mod:`wrt_drake.systems.decision`). An :class:`EpisodeWatch`
-observes the episode every ``STEP_S`` (:mod:`wrt_drake.systems.episode`): it runs each request the decision
-procedure issues to its end (:class:`~wrt_drake.systems.episode.WrtWatch`) and ends the episode in the log on
+observes the episode every ``STEP_S`` (:mod:`wrt_drake.systems.station_runner`): it runs each request the decision
+procedure issues to its end (:class:`~wrt_drake.systems.station_runner.WrtWatch`) and ends the episode in the log on
 what only the simulation knows: the object lost (:func:`object_lost`, from its true pose), the executor timing
 out, or the episode's simulated time passing :func:`episode_time_limit_s` while no request comes. The
 simulator's monitor stops the simulation at the observation point where the log says the episode is over.
@@ -29,11 +29,11 @@ from wrt_drake.planning.procedures import POLICIES, OpenLoop, RrgGoal, RrgInfo, 
 from wrt_drake.scenario import PlanarPose, Scenario
 from wrt_drake.systems.belief_estimator import BeliefEstimatorSystem
 from wrt_drake.systems.decision import GRASPED, DecisionProcedureSystem, episode_outcome
-from wrt_drake.systems.episode import StationRunner, WrtRun, WrtWatch
+from wrt_drake.systems.station_runner import StationRunner, WrtRun, WrtWatch
 from wrt_drake.systems.episode_step import UNREACHABLE, EpisodeStep, executed_actions
 from wrt_drake.systems.station import load_scenario_object
 from wrt_drake.systems.station_interface import Station
-from wrt_drake.task.library import goal_set_region, goal_wrt
+from wrt_drake.task.object_goal import goal_offset_region, goal_wrt
 
 
 @dataclass
@@ -98,7 +98,7 @@ def make_procedure(policy: str, spec, target_success: float, depth: int = 2, est
     """The decision procedure called ``policy`` for the object ``spec``; the risk threshold is
     ``delta = 1 - target_success``. The RRG-Info procedures need the estimator (its geometry) and the prior
     (its grid and spread) to prepare their search, and the scenario (its robot) to judge reachability."""
-    goal, region = goal_wrt(spec), goal_set_region(spec)
+    goal, region = goal_wrt(spec), goal_offset_region(spec)
     delta = 1.0 - target_success
     lift_held = scenario is not None and scenario.decision.lift_held_grasp
     if policy == "open-loop":
@@ -272,7 +272,7 @@ class EpisodeWatch:
     """Observes a closed-loop episode at the observation points (see the module docstring).
 
     It waits for request 0, 1, ... of the decision procedure in turn, watches each to its end
-    (:class:`~wrt_drake.systems.episode.WrtWatch`: the true poses before and after, the grasp judgement) and
+    (:class:`~wrt_drake.systems.station_runner.WrtWatch`: the true poses before and after, the grasp judgement) and
     then, at the same observation point, looks for the next. :meth:`observe` returns why the episode is over
     once the decision log says so, else None. ``moved``: request id -> the object's true planar pose before and
     after it ran; ``notes``: what happened besides the decisions; ``final_run``: the judged final grasp.

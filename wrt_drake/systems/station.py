@@ -40,7 +40,7 @@ from pydrake.systems.primitives import MatrixGain, StateInterpolatorWithDiscrete
 from wrt_drake import poses
 from wrt_drake.contact_properties import HUNT_CROSSLEY_DISSIPATION_S_PER_M, POINT_CONTACT_STIFFNESS_N_PER_M
 from wrt_drake.objects.geometry import ObjectGeometry, object_geometry
-from wrt_drake.objects.sdf import object_sdf
+from wrt_drake.objects.sdformat import object_sdf
 from wrt_drake.objects.spec import ObjectSpec, load_object
 from wrt_drake.robot import barrett, hand_layout
 from wrt_drake.scenario import Scenario
@@ -83,7 +83,7 @@ class SimulatedStation:
 
     def goal_wrt(self):
         """The object's goal WRT ``tau*``."""
-        from wrt_drake.task.library import goal_wrt
+        from wrt_drake.task.object_goal import goal_wrt
         return goal_wrt(self.object_spec)
 
     @property

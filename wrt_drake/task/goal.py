@@ -85,7 +85,7 @@ def inside_shape(u: np.ndarray, exponent: float) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class GraspError:
+class GraspDeviation:
     """How far an actual grasp is from the goal: planar ``dx, dy`` (m), ``dtheta`` (rad), height ``dz`` (m)
     and ``tilt`` (rad) of the hand relative to the goal."""
 
@@ -99,8 +99,8 @@ class GraspError:
         return {k: float(v) for k, v in self.__dict__.items()}
 
 
-def grasp_error(X_OH_actual: np.ndarray, region: GoalRegion) -> GraspError:
-    """The displacement ``X_err = X_OH_actual @ inv(X_OH*)`` as a :class:`GraspError`; for an ``n``-fold
+def grasp_error(X_OH_actual: np.ndarray, region: GoalRegion) -> GraspDeviation:
+    """The displacement ``X_err = X_OH_actual @ inv(X_OH*)`` as a :class:`GraspDeviation`; for an ``n``-fold
     symmetric object, the one from the nearest equivalent goal: ``X_OH_actual`` seen from the turned object
     frame, ``S_k^-1 X_OH_actual``, with the ``k`` whose error has the smallest region norm."""
     if region.symmetry_order == 1:
@@ -114,7 +114,7 @@ def grasp_error(X_OH_actual: np.ndarray, region: GoalRegion) -> GraspError:
     return min(errors, key=lambda e: region_norm(e, region))
 
 
-def _grasp_error(X_OH_actual: np.ndarray, region: GoalRegion) -> GraspError:
+def _grasp_error(X_OH_actual: np.ndarray, region: GoalRegion) -> GraspDeviation:
     X_OH_goal = region.X_OH
     R_err = X_OH_actual[:3, :3] @ X_OH_goal[:3, :3].T
     dtheta = float(np.arctan2(R_err[1, 0], R_err[0, 0]))
@@ -125,12 +125,12 @@ def _grasp_error(X_OH_actual: np.ndarray, region: GoalRegion) -> GraspError:
         c, s = np.cos(-dtheta), np.sin(-dtheta)
         p_actual = np.array([c * p_actual[0] - s * p_actual[1], s * p_actual[0] + c * p_actual[1], p_actual[2]])
         d = p_actual - p_goal
-        return GraspError(dx=float(d[0]), dy=float(d[1]), dtheta=0.0, dz=float(d[2]), tilt=tilt)
+        return GraspDeviation(dx=float(d[0]), dy=float(d[1]), dtheta=0.0, dz=float(d[2]), tilt=tilt)
     d = p_actual - R_err @ p_goal
-    return GraspError(dx=float(d[0]), dy=float(d[1]), dtheta=dtheta, dz=float(p_actual[2] - p_goal[2]), tilt=tilt)
+    return GraspDeviation(dx=float(d[0]), dy=float(d[1]), dtheta=dtheta, dz=float(p_actual[2] - p_goal[2]), tilt=tilt)
 
 
-def _normalised_offsets(error: GraspError, region: GoalRegion) -> np.ndarray:
+def _normalised_offsets(error: GraspDeviation, region: GoalRegion) -> np.ndarray:
     """``u_k = |e_k - c_k| / h_k`` over x, y and (unless ``symmetric``) theta."""
     cx, cy, ct = region.center
     u = [abs(error.dx - cx) / region.x, abs(error.dy - cy) / region.y]
@@ -139,12 +139,12 @@ def _normalised_offsets(error: GraspError, region: GoalRegion) -> np.ndarray:
     return np.array(u)
 
 
-def region_norm(error: GraspError, region: GoalRegion) -> float:
+def region_norm(error: GraspDeviation, region: GoalRegion) -> float:
     """The planar error's norm in the region's shape: at most 1 inside (the ``p``-norm of the ``u_k``)."""
     return float(np.linalg.norm(_normalised_offsets(error, region), ord=region.exponent))
 
 
-def in_goal_region(error: GraspError, region: GoalRegion) -> bool:
+def in_goal_region(error: GraspDeviation, region: GoalRegion) -> bool:
     """Whether a grasp with this error is in ``G``."""
     planar = bool(inside_shape(_normalised_offsets(error, region), region.exponent))
     return bool(planar and abs(error.dz) <= MAX_DZ_M and error.tilt <= MAX_TILT_RAD)

@@ -2,7 +2,7 @@
 
 The paper (section IV) uses three kinds of world relative trajectories per object:
 
-1. the goal WRT ``tau*`` (from the object's goal grasp, :func:`wrt_drake.task.library.goal_wrt`);
+1. the goal WRT ``tau*`` (from the object's goal grasp, :func:`wrt_drake.task.object_goal.goal_wrt`);
 2. *information* WRTs that touch surfaces the goal grasp does not touch, and sweep through space so that a
    first contact happens even when the pose uncertainty is high (5 cm / 30 deg);
 3. *re-orientation* WRTs that grasp the object from above and turn it about its centre of mass, so that a
@@ -57,7 +57,7 @@ import yaml
 
 from wrt_drake import poses, resources
 from wrt_drake.objects.spec import ObjectSpec
-from wrt_drake.task.library import goal_wrt
+from wrt_drake.task.object_goal import goal_wrt
 from wrt_drake.task.wrt import GOAL, INFO, REORIENT, WorldRelativeTrajectory
 from wrt_drake.typed_yaml import ConfigError, load_dataclass
 

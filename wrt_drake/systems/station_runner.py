@@ -28,8 +28,8 @@ from wrt_drake.scenario import Scenario
 from wrt_drake.systems.executor import ActionRequest, ExecutionResult, RequestSource, WrtExecutor
 from wrt_drake.systems.station import build_station
 from wrt_drake.systems.station_interface import Station
-from wrt_drake.task.goal import GraspError, grasp_error, in_goal_region
-from wrt_drake.task.library import goal_region
+from wrt_drake.task.goal import GraspDeviation, grasp_error, in_goal_region
+from wrt_drake.task.object_goal import goal_grasp_region
 from wrt_drake.task.observation import Observation
 from wrt_drake.task.wrt import WorldRelativeTrajectory
 
@@ -50,7 +50,7 @@ class WrtRun:
     observation: Observation | None
     X_WO_before: np.ndarray
     X_WO_after: np.ndarray
-    grasp_error: GraspError | None = None
+    grasp_error: GraspDeviation | None = None
     in_goal_region: bool = False
     lifted: bool = False
     sim_time_s: float = 0.0
@@ -253,7 +253,7 @@ class WrtWatch:
             run.message = (f"the executor did not finish within {scenario.execution.timeout_s} s of simulated "
                            f"time (stuck in phase {phase!r})")
         if self.lift and result is not None and result.status == "done" and self._X_OH_at_lift is not None:
-            region = goal_region(runner.station.object_spec)
+            region = goal_grasp_region(runner.station.object_spec)
             run.grasp_error = grasp_error(self._X_OH_at_lift, region)
             run.in_goal_region = in_goal_region(run.grasp_error, region)
             X_OH_now = poses.invert(X_WO_after) @ runner.X_WH()

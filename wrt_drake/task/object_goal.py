@@ -18,12 +18,12 @@ def goal_wrt(spec: ObjectSpec) -> WorldRelativeTrajectory:
                                    description=f"goal grasp of the {spec.name}")
 
 
-def goal_region(spec: ObjectSpec) -> GoalRegion:
+def goal_grasp_region(spec: ObjectSpec) -> GoalRegion:
     """The goal set ``G`` of the object's goal grasp: the grasp errors that count as a goal grasp."""
     return _region(spec, spec.goal_grasp.tolerance)
 
 
-def goal_set_region(spec: ObjectSpec) -> GoalRegion:
+def goal_offset_region(spec: ObjectSpec) -> GoalRegion:
     """``W_G`` as a region of grasp displacements: where the object may sit relative to the pose the goal WRT
     is instantiated at and still end in ``G`` and be held (the goal grasp's ``offset_tolerance``, calibrated by
     ``wrt-drake calibrate-goal``; ``G`` itself if it has none). The risk counts this region as success."""
