@@ -4,7 +4,7 @@ VENV := .venv
 STAMP := $(VENV)/.installed-stamp
 export WRT_DRAKE_CACHE ?= $(CURDIR)/.cache/wrt_drake
 
-.PHONY: demo test install clean
+.PHONY: demo test test-fast install clean
 
 $(STAMP): pyproject.toml
 	@test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
@@ -19,9 +19,20 @@ install: $(STAMP)
 demo: $(STAMP)
 	$(VENV)/bin/wrt-drake simulate --object box --policy rrg-info --depth 1 --uncertainty high --seed 5
 
-## test: the whole test suite.
+## Both test targets run on every usable core (pytest-xdist; `auto` is this process's CPU affinity, see
+## tests/conftest.py), handing out one test (or one xdist_group of tests sharing a module fixture) at a time.
+## `make test TEST_WORKERS=0` runs them one by one in one process.
+TEST_WORKERS ?= auto
+PYTEST_PARALLEL := -n $(TEST_WORKERS) --dist loadgroup --no-loadscope-reorder
+
+## test: the whole test suite (what CI runs).
 test: $(STAMP)
-	$(VENV)/bin/python -m pytest -q
+	$(VENV)/bin/python -m pytest -q $(PYTEST_PARALLEL)
+
+## test-fast: everything but the tests marked slow (closed-loop episodes, Drake runs per object, the notebook,
+## the Dask cluster, LCM loopback episodes, and anything over about 5 s), for the everyday loop.
+test-fast: $(STAMP)
+	$(VENV)/bin/python -m pytest -q $(PYTEST_PARALLEL) -m "not slow"
 
 clean:
 	rm -rf $(VENV) .cache .pytest_cache

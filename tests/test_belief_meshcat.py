@@ -18,6 +18,9 @@ from wrt_drake.systems import belief_visualizer as bv
 from wrt_drake.systems.closed_loop import run_episode
 from wrt_drake.systems.stroke_text import supported, text_segments
 
+pytestmark = pytest.mark.xdist_group("belief_meshcat")
+
+
 @pytest.fixture(scope="module")
 def recorded_episode(tmp_path_factory):
     """RRG-Goal on the can at high uncertainty (seed 0: it probes before it grasps), recorded and saved."""
@@ -39,6 +42,7 @@ def recorded_episode(tmp_path_factory):
     return episode, runner, visualizer, replay_commands(html), html
 
 
+@pytest.mark.slow
 def test_the_replay_holds_the_robot_the_object_and_the_ghost_at_the_map_pose(recorded_episode):
     episode, runner, _, commands, html = recorded_episode
     assert episode.actions >= 2 and episode.status == "grasped"
@@ -65,6 +69,7 @@ def test_the_replay_holds_the_robot_the_object_and_the_ghost_at_the_map_pose(rec
     assert np.linalg.norm(np.asarray(keys[-1][1])[:2]) > 1e-3
 
 
+@pytest.mark.slow
 def test_one_belief_cloud_per_update_each_shown_while_it_is_current(recorded_episode):
     episode, runner, visualizer, commands, _ = recorded_episode
     estimator = runner.diagram.GetSubsystemByName("belief_estimator")
@@ -88,6 +93,7 @@ def test_one_belief_cloud_per_update_each_shown_while_it_is_current(recorded_epi
     assert first_shown == sorted(first_shown) and len(set(first_shown)) == len(first_shown)
 
 
+@pytest.mark.slow
 def test_the_cloud_shows_the_most_probable_cells_coloured_by_probability(recorded_episode):
     episode, _, visualizer, commands, _ = recorded_episode
     belief = episode.final_belief
@@ -115,6 +121,7 @@ def test_the_cloud_shows_the_most_probable_cells_coloured_by_probability(recorde
     assert np.all(np.diff(brightness) <= 1 / 255 * 3 + 1e-6)
 
 
+@pytest.mark.slow
 def test_the_contacts_of_the_last_action_are_arrows_at_the_sensed_points(recorded_episode):
     episode, _, _, commands, _ = recorded_episode
     objs = objects(commands)
@@ -148,6 +155,7 @@ def test_the_contacts_of_the_last_action_are_arrows_at_the_sensed_points(recorde
             assert value_at(anim[key], end) is False
 
 
+@pytest.mark.slow
 def test_the_text_shows_the_risk_and_the_action_count(recorded_episode):
     episode, runner, visualizer, commands, _ = recorded_episode
     texts = [p for p in objects(commands) if re.fullmatch(r"/wrt/text/\d+", p)]

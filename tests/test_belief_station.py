@@ -10,6 +10,8 @@ from wrt_drake.scenario import scenario_from_dict
 from wrt_drake.systems.episode import StationRunner
 from wrt_drake.task.wrt import INFO, WorldRelativeTrajectory
 
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("belief_station")]
+
 TRUE_OFFSET = (0.012, -0.009, np.deg2rad(4.0))
 PRIOR_SIGMA = (0.03, 0.03, np.deg2rad(10.0))
 

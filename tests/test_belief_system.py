@@ -15,6 +15,8 @@ from wrt_drake.systems.executor import ActionRequest, ExecutionResult
 from wrt_drake.task.geometric_execution import GeometricExecutor
 from wrt_drake.task.library import goal_wrt
 
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("belief_system")]
+
 
 @pytest.fixture(scope="module")
 def setting():

@@ -1,6 +1,7 @@
 """The closed loop in Drake: station, executor, belief estimator and decision procedure in one diagram."""
 
 import numpy as np
+import pytest
 
 from wrt_drake import poses
 from wrt_drake.scenario import scenario_from_dict
@@ -14,6 +15,7 @@ def _scenario(obj, uncertainty, seed):
                                "belief": {"uncertainty": uncertainty}})
 
 
+@pytest.mark.slow
 def test_rrg_goal_on_the_can_at_low_uncertainty_terminates_and_succeeds_on_most_seeds():
     episodes = [run_episode(_scenario("can", "low", seed), "rrg-goal", target_success=0.9) for seed in SEEDS]
     assert all(e.status == "grasped" for e in episodes)
@@ -21,6 +23,7 @@ def test_rrg_goal_on_the_can_at_low_uncertainty_terminates_and_succeeds_on_most_
     assert sum(e.success for e in episodes) >= 5, [(e.success, e.final_run.grasp_error) for e in episodes]
 
 
+@pytest.mark.slow
 def test_rrg_goal_probes_until_the_risk_is_below_the_threshold():
     episode = run_episode(_scenario("can", "high", 0), "rrg-goal", target_success=0.9)
     risks = [step["risk"] for step in episode.steps]
@@ -37,6 +40,7 @@ def test_rrg_goal_probes_until_the_risk_is_below_the_threshold():
     assert np.allclose(steps[-1]["true_pose_after"], episode.true_pose_final, atol=1e-9)
 
 
+@pytest.mark.slow
 def test_with_lift_held_grasp_the_goal_probe_that_holds_the_can_is_lifted_where_it_is():
     """The paper's "if the hand is not already grasping at the new w_hat(b)": the probe closed every finger
     on the can and its own risk under the updated belief is below 0.1, so it is lifted without letting go."""
@@ -54,11 +58,13 @@ def test_with_lift_held_grasp_the_goal_probe_that_holds_the_can_is_lifted_where_
         poses.planar_pose_matrix(*held.steps[0]["map_pose"])), atol=1e-9)   # the grasp the first probe made
 
 
+@pytest.mark.slow
 def test_open_loop_executes_the_goal_grasp_once():
     episode = run_episode(_scenario("box", "low", 1), "open-loop")
     assert episode.actions == 1 and episode.steps[0]["final"] and episode.status == "grasped"
 
 
+@pytest.mark.slow
 def test_the_true_pose_is_drawn_from_the_initial_belief_with_the_seed():
     a = run_episode(_scenario("cup", "low", 3), "open-loop")
     b = run_episode(_scenario("cup", "low", 3), "open-loop")
@@ -68,6 +74,7 @@ def test_the_true_pose_is_drawn_from_the_initial_belief_with_the_seed():
     assert np.all(np.abs(a.true_pose_initial[:2]) < 0.04)           # within 4 sigma of the 1 cm prior
 
 
+@pytest.mark.slow
 def test_simulate_with_a_policy_reports_every_step(capsys):
     import json
 

@@ -17,6 +17,8 @@ from wrt_drake.task.library import goal_wrt
 from wrt_drake.task.observation import ARM_ASPECT, FINGER_ASPECTS, Aspect, Contact, Observation
 from wrt_drake.task.wrt import INFO, approach_wrt
 
+pytestmark = pytest.mark.xdist_group("estimator")
+
 CAN_RADIUS, CAN_HEIGHT = 0.033, 0.122
 START = poses.transform(poses.rotation_rpy(np.pi, 0.0, 0.0), np.array([-0.3, 0.0, 0.4]))
 OPEN = np.zeros(hand_layout.NUM_JOINTS)
@@ -54,6 +56,7 @@ def _far_away():
     return [poses.transform(p=np.array([0.0, 0.0, 1.0]))]
 
 
+@pytest.mark.slow
 def test_probes_at_a_known_pose_drive_the_belief_to_its_cell(box):
     spec, geometry, estimator = box
     sigma = (0.02, 0.02, np.deg2rad(8.0))
@@ -78,6 +81,7 @@ def test_probes_at_a_known_pose_drive_the_belief_to_its_cell(box):
     assert belief.p[near].sum() > 0.25 and belief.p[near].sum() > 20 * prior.p[near].sum()
 
 
+@pytest.mark.slow
 def test_a_no_contact_sweep_removes_the_swept_cells_and_nothing_else(can):
     geometry, estimator = can
     grid = PoseGrid.around((0.0, 0.0, 0.0), (0.03, 0.03, 0.3), shape=(15, 15, 3))
@@ -115,6 +119,7 @@ def test_a_contact_concentrates_mass_on_poses_whose_surface_passes_through_it(ca
     assert mean[0] > contact.p_W[0] + 0.02
 
 
+@pytest.mark.slow
 def test_a_symmetric_object_keeps_a_symmetric_belief(can):
     geometry, estimator = can
     grid = PoseGrid((0.0, 0.0, 0.0), (0.04, 0.04, np.pi), shape=(15, 15, 12))

@@ -282,6 +282,7 @@ def test_clopper_pearson_against_closed_forms_and_its_definition():
         assert clopper_pearson(k, n) == pytest.approx(_exact_interval(k, n), abs=1e-9)
 
 
+@pytest.mark.slow
 def test_figures_plot_the_success_tradeoff_and_timing_tables_of_the_records(tmp_path):
     out = tmp_path / "run"
     campaign = Campaign(objects=("power_drill", "box"), uncertainties=("low", "high"),
@@ -439,6 +440,7 @@ def _wait_for_lines(path: Path, count: int, process, timeout_s: float = 120.0):
     raise AssertionError(f"{path}: fewer than {count} records after {timeout_s} s")
 
 
+@pytest.mark.slow
 def test_killed_and_interrupted_campaigns_resume_without_losing_or_repeating_a_trial(tmp_path):
     out = tmp_path / "run"
     # 24 short trials (about 1 s each): long enough that an interrupt lands before the end on any machine.
@@ -479,6 +481,7 @@ def test_killed_and_interrupted_campaigns_resume_without_losing_or_repeating_a_t
     assert all(r["steps"] and "selection_time_s" in r["steps"][0] for r in records)
 
 
+@pytest.mark.slow
 def test_the_quick_campaign_runs_end_to_end_with_its_figures(tmp_path):
     out = tmp_path / "quick"
     run = _cli("experiment", "--quick", "--out", str(out), "--figures", "--workers", "2", "--no-progress")

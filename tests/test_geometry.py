@@ -20,6 +20,8 @@ from wrt_drake.objects.spec import load_object
 from wrt_drake.robot import barrett as B
 from wrt_drake.robot.hand_layout import JOINT_NAMES
 
+pytestmark = pytest.mark.xdist_group("geometry")
+
 
 @pytest.fixture(scope="module")
 def cache(tmp_path_factory):
@@ -51,6 +53,7 @@ def near_surface_points(mesh, n, band, seed=0):
 # Signed-distance grid.
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["can", "box", "giant_tea_cup", "power_drill"])
 def test_grid_matches_exact_distance_near_surface(name, cache):
     geom, g = grid(name, cache)
@@ -65,6 +68,7 @@ def test_grid_matches_exact_distance_near_surface(name, cache):
     assert np.all(g.distance(pts[:200][inside]) < 0)
 
 
+@pytest.mark.slow
 def test_normals_box_face_and_cylinder_side(cache):
     geom, g = grid("box", cache)
     lo, hi = geom.bounds
@@ -88,6 +92,7 @@ def test_normals_box_face_and_cylinder_side(cache):
     assert np.degrees(np.arccos(np.clip(np.sum(normal * radial, axis=1), -1, 1))).max() < 3.0
 
 
+@pytest.mark.slow
 def test_normals_unit_everywhere_and_extension_beyond_grid(cache):
     geom, g = grid("giant_tea_cup", cache)
     rng = np.random.default_rng(2)
@@ -104,6 +109,7 @@ def test_normals_unit_everywhere_and_extension_beyond_grid(cache):
     assert np.all(n_ray @ np.array([1.0, 0.3, 0.2]) > 0)
 
 
+@pytest.mark.slow
 def test_thin_handle_depth(cache):
     geom, g = grid("giant_tea_cup", cache)
     handles = [p for p in geom.spec.pieces if p.name.startswith("handle")]
@@ -127,6 +133,7 @@ def test_thin_handle_depth(cache):
     assert np.quantile(err, 0.9) < 1e-3
 
 
+@pytest.mark.slow
 def test_sweep_through_handle_is_caught_only_when_dense(cache):
     geom, g = grid("giant_tea_cup", cache)
     handle = next(p for p in geom.spec.pieces if p.name == "handle_0")
@@ -143,6 +150,7 @@ def test_sweep_through_handle_is_caught_only_when_dense(cache):
     assert max_penetration(coarse, *zero, g)[0, 0, 0] == 0.0
 
 
+@pytest.mark.slow
 def test_grid_is_cached(cache, monkeypatch):
     geom = object_geometry(load_object("tea_box"))
     path = sdf_mod.sdf_cache_file(geom.mesh, 0.004, 0.02)
@@ -165,6 +173,7 @@ def test_grid_is_cached(cache, monkeypatch):
         signed_distance_grid(geom, spacing=0.005, margin=0.02)
 
 
+@pytest.mark.slow
 def test_adaptive_spacing_respects_thin_features(cache):
     cup = object_geometry(load_object("giant_tea_cup"))
     cooler = object_geometry(load_object("cooler"))
@@ -189,6 +198,7 @@ def random_case(rng, geom, n_points):
     return pts, xs, ys, thetas
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["giant_tea_cup", "box", "can"])
 def test_max_penetration_matches_reference(name, cache):
     geom, g = grid(name, cache)
@@ -205,6 +215,7 @@ def test_max_penetration_matches_reference(name, cache):
         assert np.abs(max_penetration_reference(pts, xs, ys, thetas, g, active) - masked).max() < 1e-9
 
 
+@pytest.mark.slow
 def test_culling_and_tree_never_change_the_result(cache):
     geom, g = grid("giant_tea_cup", cache)
     rng = np.random.default_rng(5)
@@ -257,6 +268,7 @@ def episode_grids(rng):
     return cases
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["box", "can", "giant_tea_cup", "power_drill"])
 def test_kernel_equals_the_previous_one_on_real_sweeps(name, cache):
     """The nearest-node bound prunes more, never wrongly: every value equals the previous kernel's, bit for
@@ -279,6 +291,7 @@ def test_kernel_equals_the_previous_one_on_real_sweeps(name, cache):
     assert np.all(seen > 100), seen
 
 
+@pytest.mark.slow
 def test_kernel_equals_the_numpy_reference_on_a_real_sweep(cache):
     geom, g = grid("power_drill", cache)
     pts = hand_sweeps(geom)["closing"]
@@ -289,6 +302,7 @@ def test_kernel_equals_the_numpy_reference_on_a_real_sweep(cache):
         assert np.abs(max_penetration(pts, xs, ys, thetas, g, leaf=leaf) - ref).max() < 1e-12
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["box", "giant_tea_cup", "power_drill"])
 def test_node_bound_is_a_lower_bound(name, cache):
     """_lattice_lower_bound(q, r) <= phi_O(p) for points p of the ball (q, r): near the surface, deep inside,
@@ -316,6 +330,7 @@ def test_node_bound_is_a_lower_bound(name, cache):
     assert np.all(gap <= pen.NODE_SLACK * h * np.linalg.norm(a - b, axis=1) + 1e-12)
 
 
+@pytest.mark.slow
 def test_nearest_face(cache):
     geom, g = grid("box", cache)
     hi = geom.bounds[1]
@@ -414,6 +429,7 @@ def test_hand_points_world_on_placed_primitives():
             offset += n
 
 
+@pytest.mark.slow
 def test_swept_points_spacing_and_dedup():
     X0 = poses.transform(poses.rotation_y(np.pi / 2), (-0.3, 0.0, 0.1))
     X1 = poses.transform(poses.rotation_z(0.8) @ poses.rotation_y(np.pi / 2), (-0.1, 0.05, 0.1))

@@ -14,6 +14,8 @@ from wrt_drake.objects.spec import list_objects, load_object
 from wrt_drake.scenario import scenario_from_dict
 from wrt_drake.systems.episode import execute_wrt
 
+pytestmark = pytest.mark.slow
+
 ROBOTS = ("floating", "wam")
 HALF_WIDTH_SIGN = {"floating": (1.0,), "wam": (-1.0,)}
 

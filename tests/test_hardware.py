@@ -65,6 +65,7 @@ def _empty_frame():
 
 
 # ------------------------------------------------------------------------------------ loopback episodes
+@pytest.mark.slow
 def test_the_loopback_episode_equals_the_direct_simulation():
     scenario = _scenario()
     direct = run_episode(scenario, "rrg-goal")
@@ -86,6 +87,7 @@ def test_the_loopback_episode_equals_the_direct_simulation():
     assert np.ptp(q[:, 2]) > 0.2                                    # it moved down to the can and lifted it
 
 
+@pytest.mark.slow
 def test_a_wam_grasp_over_the_loopback_equals_the_direct_simulation():
     scenario = scenario_from_dict({"robot": "wam", "object": "can", "seed": 2,
                                    "true_pose": {"x_m": 0.01, "y_m": -0.005, "theta_deg": 0.0}})
@@ -254,6 +256,7 @@ def test_the_hand_status_and_contacts_survive_the_round_trip():
 
 
 # --------------------------------------------------------------------------------------- CLI and README
+@pytest.mark.slow
 def test_run_dry_run_prints_the_commands_and_sends_nothing_on_the_scenario_url(capsys):
     from wrt_drake.cli import main as cli_main
 

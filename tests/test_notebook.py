@@ -5,8 +5,11 @@ import sys
 from pathlib import Path
 
 import nbformat
+import pytest
 from meshcat_replay import objects, replay_commands
 from nbclient import NotebookClient
+
+pytestmark = pytest.mark.slow     # a Jupyter kernel runs the whole tour: Drake episodes, replay, figures
 
 NOTEBOOK = Path(__file__).resolve().parents[1] / "notebooks" / "tour.ipynb"
 KERNEL = "wrt-drake-tests"

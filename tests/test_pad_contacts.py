@@ -26,6 +26,8 @@ from wrt_drake.scenario import PlanarPose, Scenario
 from wrt_drake.systems.episode import StationRunner
 from wrt_drake.task.wrt_library import wrt_set
 
+pytestmark = pytest.mark.xdist_group("pad_contacts")
+
 PADS = [s for s in B.SENSORS if s.kind == "pad"]
 
 

@@ -14,6 +14,8 @@ from wrt_drake.planning.nominal import nominal_observations
 from wrt_drake.planning.reduction import reduce_observations, reduction_key
 from wrt_drake.task.wrt_library import wrt_set
 
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("reduction_cache")]
+
 SIGMA = np.array([0.05, 0.05, np.radians(30.0)])
 FIELDS = ("labels", "representatives", "masks")
 

@@ -30,6 +30,7 @@ def sampled_window_mass(belief: Belief, refinement: GridRefinement, center, n: i
     return float((belief.p * inside).sum())
 
 
+@pytest.mark.slow
 def test_the_window_mass_counts_the_part_of_each_cell_inside_the_window():
     belief = concentrated(HIGH, (0.004, -0.006, 0.05), (0.02, 0.015, 0.1), np.random.default_rng(0))
     for center in [(0.0, 0.0, 0.0), (0.013, -0.021, 0.11), (-0.05, 0.02, -1.2)]:
@@ -149,6 +150,7 @@ def test_a_belief_spread_over_three_theta_cells_of_the_high_grid_fits_the_window
     assert how is not None and how.kind == "refined" and refined.grid.shape == (31, 31, 49)
 
 
+@pytest.mark.slow
 def test_the_estimator_refines_once_probes_have_concentrated_the_belief():
     """Probing the long box at a known pose from the high prior: the belief ends on the fine lattice, around
     the true pose (section IV's observation model on both grids)."""

@@ -14,6 +14,8 @@ from wrt_drake.robot import barrett
 from wrt_drake.task.library import goal_region, goal_wrt
 from wrt_drake.task.wrt_library import wrt_set
 
+pytestmark = pytest.mark.xdist_group("search")
+
 SIGMA = np.array(HIGH_UNCERTAINTY)
 GRID = PoseGrid.around((0.0, 0.0, 0.0), SIGMA, shape=(21, 21, 13))
 
@@ -71,6 +73,7 @@ def test_the_search_leaf_is_the_risk_of_the_map_grasp(name, centre):
         assert search.search(belief.p, depth=0).value == pytest.approx(expected, abs=0.03), (w, expected)
 
 
+@pytest.mark.slow
 def test_nominal_observations_feel_the_object_where_it_is_and_nothing_where_it_is_not():
     spec = load_object("can")
     sdf = signed_distance_grid(object_geometry(spec))

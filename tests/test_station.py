@@ -25,6 +25,7 @@ def _scenario(robot="floating", obj="can", offset=(0.0, 0.0, 0.0), **extra):
                                **extra})
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("robot", ["floating", "wam"])
 @pytest.mark.parametrize("obj", list_objects())
 def test_goal_wrt_at_the_true_pose_succeeds(robot, obj):
@@ -34,6 +35,7 @@ def test_goal_wrt_at_the_true_pose_succeeds(robot, obj):
     assert run.lifted, "the object did not stay in the hand when lifted"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("obj, offset, contact_model", [
     ("box", (0.03, 0.0, 0.0), "point"), ("box", (0.0, 0.03, 0.0), "point"),
     ("can", (0.03, 0.0, 0.0), "point"), ("can", (0.0, 0.03, 0.0), "point"),
@@ -134,6 +136,7 @@ def _reorientation_cases():
                 yield obj, wrt.name
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("robot", ["floating", "wam"])
 @pytest.mark.parametrize("obj, wrt_name", list(_reorientation_cases()))
 def test_a_reorientation_wrt_turns_the_object_by_its_angle(robot, obj, wrt_name):

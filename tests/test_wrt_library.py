@@ -71,6 +71,7 @@ def test_drill_has_the_fig3_set_and_reorientations_exist_where_needed():
             assert np.linalg.norm(w.X_OH[-1][:2, 3] - com[:2]) < 0.01
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", OBJECTS)
 def test_info_wrts_find_the_object_when_it_is_off(name):
     """Noise-free execution against the geometry: every info WRT makes a contact at the nominal pose and with
@@ -92,6 +93,7 @@ def _assert_finds_the_object(executor, wrt, offsets):
             assert along >= -1e-6, f"{wrt.name} at {offset}: first contact before the final approach"
 
 
+@pytest.mark.slow
 def test_default_set_of_a_user_mesh_object_makes_contacts():
     path = object_dir() / "examples" / "l_block.yaml"
     spec = load_object(path)
@@ -104,6 +106,7 @@ def test_default_set_of_a_user_mesh_object_makes_contacts():
         _assert_finds_the_object(_executor(path), wrt, OFFSETS)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["power_drill", "cooler"])
 def test_default_sets_of_tall_objects_do_not_touch_them_in_transit(name):
     """The generated set (as for an object without a WRT file) turns the hand high above tall objects."""
@@ -146,6 +149,7 @@ def _tilt_deg(X_WO):
     return float(np.degrees(np.arccos(np.clip(X_WO[2, 2], -1.0, 1.0))))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", OBJECTS)
 def test_info_wrts_run_on_the_floating_hand_without_upsetting_the_object(name):
     """Drake station, floating hand, object at its nominal pose: every info WRT runs to the end with a
@@ -160,6 +164,7 @@ def test_info_wrts_run_on_the_floating_hand_without_upsetting_the_object(name):
         assert _tilt_deg(run.X_WO_after) < 10.0, f"{wrt.name} tipped the {name}"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", OBJECTS)
 def test_info_wrts_on_the_wam_run_or_are_reported_unreachable(name):
     """WAM: every info WRT either runs or is reported unreachable (never fails otherwise), and each object
