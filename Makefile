@@ -20,8 +20,9 @@ demo: $(STAMP)
 	$(VENV)/bin/wrt-drake simulate --object box --policy rrg-info --depth 1 --uncertainty high --seed 5
 
 ## Both test targets run on every usable core (pytest-xdist; `auto` is this process's CPU affinity, see
-## tests/conftest.py), handing out one test (or one xdist_group of tests sharing a module fixture) at a time.
-## `make test TEST_WORKERS=0` runs them one by one in one process.
+## tests/conftest.py). Tests are handed out one at a time, the slow ones first, in the order conftest.py sets
+## (--no-loadscope-reorder); an xdist_group (tests sharing a module fixture, or starting process pools) goes to
+## one worker. `make test TEST_WORKERS=0` runs them one by one in this process.
 TEST_WORKERS ?= auto
 PYTEST_PARALLEL := -n $(TEST_WORKERS) --dist loadgroup --no-loadscope-reorder
 

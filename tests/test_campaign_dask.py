@@ -19,7 +19,7 @@ from wrt_drake.experiments.results import read_results, results_path
 from wrt_drake.experiments.runner import run_campaign
 from wrt_drake.experiments.stand_in import attempt_stem, stand_in_trial
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("process_pools")]     # as the local pools' tests
 
 
 CAMPAIGN = Campaign(objects=("can", "box"), uncertainties=("low",), strategies=("open-loop", "rrg-goal"), trials=5,

@@ -32,6 +32,10 @@ from wrt_drake.experiments.stats import clopper_pearson
 from wrt_drake.experiments.trial import build_scenario, run_trial
 from wrt_drake.experiments.trial_table import COLUMNS, read_trial_table, write_trial_table
 
+#: The tests that start a pool of two or more worker processes (or a campaign command that does) run one after
+#: another on one xdist worker: side by side they would put six processes on two cores.
+POOLS_IN_TURN = pytest.mark.xdist_group("process_pools")
+
 SMALL = Campaign(objects=("can", "box"), uncertainties=("low", "high"), strategies=("open-loop", "rrg-info:1"),
                  trials=3, seed=0)
 
@@ -162,6 +166,7 @@ class _StopAfter:
             raise KeyboardInterrupt
 
 
+@POOLS_IN_TURN
 def test_interrupt_then_resume_records_every_trial_exactly_once(tmp_path):
     out, attempts = tmp_path / "run", tmp_path / "attempts"
     attempts.mkdir()
@@ -201,6 +206,7 @@ def test_resume_with_a_different_campaign_is_refused(tmp_path, capsys):
     assert results_path(out).read_bytes() == before
 
 
+@POOLS_IN_TURN
 def test_a_worker_that_dies_mid_trial_loses_nothing_and_its_trial_is_rerun(tmp_path):
     out, attempts = tmp_path / "run", tmp_path / "attempts"
     attempts.mkdir()
@@ -213,6 +219,7 @@ def test_a_worker_that_dies_mid_trial_loses_nothing_and_its_trial_is_rerun(tmp_p
         assert _attempts(attempts, victim) == 2
 
 
+@POOLS_IN_TURN
 def test_pool_workers_share_the_cores_among_numba_threads():
     """One worker per core: each runs numba's parallel loops on one thread (numba's own default is a thread
     per core, which would run cores x cores threads on the cores)."""
@@ -282,6 +289,7 @@ def test_clopper_pearson_against_closed_forms_and_its_definition():
         assert clopper_pearson(k, n) == pytest.approx(_exact_interval(k, n), abs=1e-9)
 
 
+@POOLS_IN_TURN
 @pytest.mark.slow
 def test_figures_plot_the_success_tradeoff_and_timing_tables_of_the_records(tmp_path):
     out = tmp_path / "run"
@@ -440,6 +448,7 @@ def _wait_for_lines(path: Path, count: int, process, timeout_s: float = 120.0):
     raise AssertionError(f"{path}: fewer than {count} records after {timeout_s} s")
 
 
+@POOLS_IN_TURN
 @pytest.mark.slow
 def test_killed_and_interrupted_campaigns_resume_without_losing_or_repeating_a_trial(tmp_path):
     out = tmp_path / "run"
@@ -481,6 +490,7 @@ def test_killed_and_interrupted_campaigns_resume_without_losing_or_repeating_a_t
     assert all(r["steps"] and "selection_time_s" in r["steps"][0] for r in records)
 
 
+@POOLS_IN_TURN
 @pytest.mark.slow
 def test_the_quick_campaign_runs_end_to_end_with_its_figures(tmp_path):
     out = tmp_path / "quick"
