@@ -17,7 +17,8 @@ import pytest
 
 psutil = pytest.importorskip("psutil")
 
-pytestmark = pytest.mark.skipif(os.name != "posix", reason="SIGKILL and re-parenting are POSIX")
+pytestmark = [pytest.mark.skipif(os.name != "posix", reason="SIGKILL and re-parenting are POSIX"),
+              pytest.mark.xdist_group("process_pools")]   # pools start in turn on one xdist worker
 
 REPO = Path(__file__).resolve().parents[1]
 
