@@ -13,9 +13,8 @@ import textwrap
 import time
 from pathlib import Path
 
+import psutil  # a dependency of dask.distributed
 import pytest
-
-psutil = pytest.importorskip("psutil")
 
 pytestmark = [pytest.mark.skipif(os.name != "posix", reason="SIGKILL and re-parenting are POSIX"),
               pytest.mark.xdist_group("process_pools")]   # pools start in turn on one xdist worker
