@@ -23,12 +23,13 @@ pytestmark = pytest.mark.xdist_group("geometry")
 
 
 @pytest.fixture(scope="module")
-def cache(tmp_path_factory):
-    """A private cache folder for this module (grids are built once per module)."""
-    with pytest.MonkeyPatch.context() as mp:
-        folder = tmp_path_factory.mktemp("geometry_cache")
-        mp.setenv("WRT_DRAKE_CACHE", str(folder))
-        yield folder
+def cache():
+    """The run's cache folder (conftest's, or ``$WRT_DRAKE_CACHE``): the grids these tests check are the
+    ones every other test and the estimator use, built once per run on a fresh machine (a giant tea cup
+    grid takes about 25 s); :func:`test_grid_is_cached` builds into a folder of its own."""
+    from wrt_drake.cache import cache_dir
+
+    return cache_dir()
 
 
 _GRIDS = {}
@@ -150,7 +151,8 @@ def test_sweep_through_handle_is_caught_only_when_dense(cache):
 
 
 @pytest.mark.slow
-def test_grid_is_cached(cache, monkeypatch):
+def test_grid_is_cached(tmp_path, monkeypatch):
+    monkeypatch.setenv("WRT_DRAKE_CACHE", str(tmp_path))      # an empty cache of its own
     geom = object_geometry(load_object("tea_box"))
     path = sdf_mod.sdf_cache_file(geom.mesh, 0.004, 0.02)
     assert not path.exists()
