@@ -7,6 +7,7 @@ and deleting the cache folder changes nothing but speed. The folder is ``$WRT_DR
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
@@ -64,3 +65,25 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
 def atomic_write_text(path: Path, text: str) -> None:
     """Text variant of :func:`atomic_write_bytes`."""
     atomic_write_bytes(path, text.encode())
+
+
+@contextlib.contextmanager
+def computing(path: Path):
+    """Hold an exclusive lock on the entry ``path`` while it is computed, so that processes sharing the cache
+    (campaign workers, test workers) compute a missing entry once: the first takes the lock and computes,
+    the others wait for it and then find the entry written. Use as ``with computing(path): if not
+    path.exists(): write it``; the lock (``path.lock`` beside it, an advisory ``flock``) changes no result.
+    Where ``fcntl`` does not exist (Windows) it does nothing."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX
+        yield
+        return
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path.with_name(path.name + ".lock"), "a+b") as lock:
+        fcntl.flock(lock.fileno(), fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(lock.fileno(), fcntl.LOCK_UN)

@@ -32,7 +32,7 @@ from functools import cached_property
 import numba as nb
 import numpy as np
 
-from wrt_drake.cache import atomic_write_bytes, cache_key, cache_path
+from wrt_drake.cache import atomic_write_bytes, cache_key, cache_path, computing
 
 DEFAULT_SPACING_M = 0.002          # 2 mm lattice
 DEFAULT_MARGIN_M = 0.05            # the lattice covers the bounds + 5 cm on every side
@@ -378,17 +378,29 @@ def signed_distance_grid(geometry, spacing: float | None = DEFAULT_SPACING_M,
         spacing = default_spacing(geometry, margin)
     mesh = geometry.mesh
     path = sdf_cache_file(mesh, spacing, margin)
-    if path.is_file():
-        try:
-            with np.load(path) as data:
-                return SignedDistanceGrid(origin=data["origin"], spacing=float(data["spacing"]),
-                                          values=data["values"], object_bounds=data["object_bounds"])
-        except (OSError, KeyError, ValueError):
-            pass  # unreadable entry: rebuild and overwrite it
-    start = time.perf_counter()
-    grid = build_signed_distance_grid(mesh, spacing, margin)
-    buffer = io.BytesIO()
-    np.savez(buffer, origin=grid.origin, spacing=np.float64(grid.spacing), values=grid.values,
-             object_bounds=grid.object_bounds, build_seconds=np.float64(time.perf_counter() - start))
-    atomic_write_bytes(path, buffer.getvalue())
+    cached = _read_cached_grid(path)
+    if cached is not None:
+        return cached
+    with computing(path):               # another process may be building this grid: wait, then read it
+        cached = _read_cached_grid(path)
+        if cached is not None:
+            return cached
+        start = time.perf_counter()
+        grid = build_signed_distance_grid(mesh, spacing, margin)
+        buffer = io.BytesIO()
+        np.savez(buffer, origin=grid.origin, spacing=np.float64(grid.spacing), values=grid.values,
+                 object_bounds=grid.object_bounds, build_seconds=np.float64(time.perf_counter() - start))
+        atomic_write_bytes(path, buffer.getvalue())
     return grid
+
+
+def _read_cached_grid(path) -> SignedDistanceGrid | None:
+    """The grid cached at ``path``; None when there is none or it cannot be read (it is then rebuilt)."""
+    if not path.is_file():
+        return None
+    try:
+        with np.load(path) as data:
+            return SignedDistanceGrid(origin=data["origin"], spacing=float(data["spacing"]),
+                                      values=data["values"], object_bounds=data["object_bounds"])
+    except (OSError, KeyError, ValueError):
+        return None

@@ -15,13 +15,15 @@ offset grid.
 
 from __future__ import annotations
 
+import io
 import math
 from dataclasses import dataclass
 
 import numba as nb
+
 import numpy as np
 
-from wrt_drake.cache import atomic_write_bytes, cache_key, cache_path
+from wrt_drake.cache import atomic_write_bytes, cache_key, cache_path, computing
 from wrt_drake.geometry.hand_points import hand_link_poses, primitive_surface_points
 from wrt_drake.geometry.sdf import SignedDistanceGrid, sample_distance, sample_distance_normal
 from wrt_drake.robot import barrett, hand_layout
@@ -209,9 +211,33 @@ def nominal_observations(wrt: WorldRelativeTrajectory, sdf: SignedDistanceGrid, 
                     sdf.values.tobytes()[:1 << 20], sdf.values.shape, sdf.origin.tolist(), sdf.spacing,
                     offsets.tobytes(), SAMPLE_SPACING_M, PATH_STEP_M, FINGER_STEP_RAD)
     path_file = cache_path("nominal", key, ".npz")
-    if use_cache and path_file.exists():
-        data = np.load(path_file)
-        return NominalObservations(offsets, data["arm_stop"], data["mask"], data["tip_location"], data["tip_normal"])
+    if not use_cache:
+        return _compute_nominal(wrt, sdf, offsets)
+    cached = _read_nominal(path_file, offsets)
+    if cached is not None:
+        return cached
+    with computing(path_file):          # another process may be computing this entry: wait, then read it
+        cached = _read_nominal(path_file, offsets)
+        if cached is not None:
+            return cached
+        result = _compute_nominal(wrt, sdf, offsets)
+        buffer = io.BytesIO()
+        np.savez_compressed(buffer, arm_stop=result.arm_stop, mask=result.contact_mask, tip_location=result.tip_location,
+                            tip_normal=result.tip_normal)
+        atomic_write_bytes(path_file, buffer.getvalue())
+    return result
+
+
+def _read_nominal(path_file, offsets) -> NominalObservations | None:
+    """The cached nominal observations at ``path_file``, or None when the entry does not exist yet."""
+    if not path_file.exists():
+        return None
+    data = np.load(path_file)
+    return NominalObservations(offsets, data["arm_stop"], data["mask"], data["tip_location"], data["tip_normal"])
+
+
+def _compute_nominal(wrt, sdf, offsets) -> NominalObservations:
+    """The nominal observations of ``wrt`` at ``offsets`` (no cache): the kernel run over every offset."""
     samples = _sensed_samples(SAMPLE_SPACING_M)
     preshape = np.array(hand_layout.expand_command([wrt.spread] + [wrt.preshape_inner] * 3))
     path, _ = densify_cartesian(wrt.X_OH, max_step=PATH_STEP_M, max_angle_step=0.02)
@@ -263,10 +289,4 @@ def nominal_observations(wrt: WorldRelativeTrajectory, sdf: SignedDistanceGrid, 
         tip_n = tip_n / norms
     tip_loc[tip_count == 0] = np.nan
     tip_n[tip_count == 0] = np.nan
-    result = NominalObservations(offsets, arm_stop, mask, tip_loc, tip_n)
-    if use_cache:
-        import io
-        buffer = io.BytesIO()
-        np.savez_compressed(buffer, arm_stop=arm_stop, mask=mask, tip_location=tip_loc, tip_normal=tip_n)
-        atomic_write_bytes(path_file, buffer.getvalue())
-    return result
+    return NominalObservations(offsets, arm_stop, mask, tip_loc, tip_n)
