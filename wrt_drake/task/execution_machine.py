@@ -409,6 +409,15 @@ class ExecutionMachine:
         opened = bool(np.all(memory.hand_cmd[1:] == 0.0) and np.all(inner < OPEN_RAD))
         return opened or t - memory.phase_t0 > OPEN_TIMEOUT_S
 
+    @staticmethod
+    def _follow_path(memory, t) -> float:
+        """Command the arm along the phase's timed path (``path_t``, ``path_q``) at the time elapsed since the
+        phase began, and return that elapsed time (s): what every path-following phase compares with the
+        path's end time to know when it is over."""
+        elapsed = t - memory.phase_t0
+        memory.arm_cmd = interpolate_path(memory.path_t, memory.path_q, elapsed)
+        return elapsed
+
     def _open(self, memory, t, arm_q, hand_q, tactile):
         """``open``: starts when a request is accepted with the arm more than :data:`AT_START_TOLERANCE_RAD`
         from the start; opens the fingers before the arm moves; ends (to ``retreat``) once they are open or
@@ -419,8 +428,8 @@ class ExecutionMachine:
     def _retreat(self, memory, t, arm_q, hand_q, tactile):
         """``retreat``: after ``open``; the arm follows the way back to the start; ends (to ``preshape``)
         ``settle_time_s`` after the path's end time."""
-        memory.arm_cmd = interpolate_path(memory.path_t, memory.path_q, t - memory.phase_t0)
-        if t - memory.phase_t0 > memory.path_t[-1] + self._config.settle_time_s:
+        elapsed = self._follow_path(memory, t)
+        if elapsed > memory.path_t[-1] + self._config.settle_time_s:
             self._begin_preshape(memory, t)
 
     def _preshape(self, memory, t, arm_q, hand_q, tactile):
@@ -465,8 +474,7 @@ class ExecutionMachine:
             memory.arm_cmd = arm_q.copy()
             self._begin_close(memory, t, hand_q, tactile)
             return
-        elapsed = t - memory.phase_t0
-        memory.arm_cmd = interpolate_path(memory.path_t, memory.path_q, elapsed)
+        elapsed = self._follow_path(memory, t)
         if elapsed > memory.path_t[-1] + self._config.settle_time_s:
             self._begin_close(memory, t, hand_q, tactile)
 
@@ -548,8 +556,7 @@ class ExecutionMachine:
 
     def _lift(self, memory, t, arm_q, hand_q, tactile):
         """``lift``: the arm follows the timed lift path; ends (to ``hold``) after its end time."""
-        elapsed = t - memory.phase_t0
-        memory.arm_cmd = interpolate_path(memory.path_t, memory.path_q, elapsed)
+        elapsed = self._follow_path(memory, t)
         if elapsed > memory.path_t[-1]:
             self._enter(memory, Phase.HOLD, t)
 
@@ -590,8 +597,7 @@ class ExecutionMachine:
     def _turn(self, memory, t, arm_q, hand_q, tactile):
         """``turn``: after ``squeeze`` of a re-orientation, the arm follows the raise-turn-lower path; ends
         (to ``release``) ``settle_time_s`` after its end time."""
-        elapsed = t - memory.phase_t0
-        memory.arm_cmd = interpolate_path(memory.path_t, memory.path_q, elapsed)
+        elapsed = self._follow_path(memory, t)
         if elapsed > memory.path_t[-1] + self._config.settle_time_s:
             self._enter(memory, Phase.RELEASE, t)
 
@@ -611,8 +617,7 @@ class ExecutionMachine:
 
     def _withdraw(self, memory, t, arm_q, hand_q, tactile):
         """``withdraw``: the open hand backs off upward; ends (to ``done``) after the path's end time."""
-        elapsed = t - memory.phase_t0
-        memory.arm_cmd = interpolate_path(memory.path_t, memory.path_q, elapsed)
+        elapsed = self._follow_path(memory, t)
         if elapsed > memory.path_t[-1]:
             self._finish(memory, t, STATUS_DONE)
 
