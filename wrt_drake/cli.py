@@ -12,6 +12,7 @@ Examples:
   wrt-drake simulate --object box --html replay.html    save a Meshcat replay to open in a browser
   wrt-drake simulate --object power_drill --policy rrg-goal --uncertainty high --seed 3
   wrt-drake diagnose --object box --goal-only             which poses the goal WRT alone cannot tell apart
+  wrt-drake reach --object brita_pitcher                 which WRTs the WAM can reach, over how much of the belief
   wrt-drake diagram --scenario floating_can.yaml --out diagram.svg   the system diagram as a picture
   wrt-drake experiment --quick --out runs/quick --figures   a small campaign of episodes, then its charts
   wrt-drake figures runs/quick                              the Fig. 4-6 charts of a campaign folder
@@ -124,7 +125,8 @@ def build_parser() -> argparse.ArgumentParser:
     picture.add_argument("--visualizers", action="store_true",
                          help="include the Meshcat visualisers (robot and object, belief); starts a local Meshcat")
 
-    from wrt_drake.app import experiment_cmd, figures_cmd
+    from wrt_drake.app import experiment_cmd, figures_cmd, reach_cmd
+    reach_cmd.add_parser(commands)
     experiment_cmd.add_parser(commands)
     figures_cmd.add_parser(commands)
     from wrt_drake.app import run_cmd, sim_driver_cmd
@@ -139,6 +141,7 @@ COMMAND_MODULES = {
     "simulate": "simulate",
     "calibrate-goal": "calibrate_cmd",
     "diagnose": "diagnose",
+    "reach": "reach_cmd",
     "diagram": "diagram_cmd",
     "experiment": "experiment_cmd",
     "figures": "figures_cmd",

@@ -181,6 +181,15 @@ class BeliefConfig:
         return None if self.refined_grid == "off" else self.sigma(self.refined_grid)
 
 
+#: The WAM's mount (m): its base bolted at the table top's height (z = 0) beside the table's -x edge, 0.65 m
+#: from the nominal pose toward -x and 0.2 m toward -y. Chosen with ``wrt-drake reach`` (docs/design.md, "The
+#: WAM's mount"): the side grasps approach horizontally 6-17 cm above the table, which the WAM reaches with its
+#: forearm pointing down only 0.53-0.85 m from its shoulder axis, and the top-down grasps need the object within
+#: ~0.8 m; 0.2 m to the side keeps the grasps from straight ahead (the approach pointing away from the base,
+#: the arm folded) out of the elbow's reach limit. The floating hand's start pose does not depend on it.
+DEFAULT_WAM_BASE = (-0.65, -0.2, 0.0)
+
+
 @dataclass
 class Scenario:
     """One station and one episode.
@@ -189,7 +198,8 @@ class Scenario:
     hand on its flange). ``object``: an object name from ``models/objects`` (see ``wrt-drake objects``), or
     ``object_file``: a path to a user's object YAML. ``nominal_pose``: the initial pose estimate (where the
     WRTs are instantiated); ``true_pose``: where the object really is (defaults to the nominal pose).
-    ``belief``: the estimator's grid and initial uncertainty; ``decision``: options of the decision procedures. ``wam_base``: the WAM base position in world (m).
+    ``belief``: the estimator's grid and initial uncertainty; ``decision``: options of the decision procedures.
+    ``wam_base``: the WAM base position in world (m), default :data:`DEFAULT_WAM_BASE`.
     ``hardware``/``lcm_url``: run against the LCM hardware interface on that bus (a real robot, or
     ``wrt-drake sim-driver``) instead of the simulated station; ``lcm_interface``: its rates, time-outs and limits.
     """
@@ -205,7 +215,7 @@ class Scenario:
     execution: ExecutionConfig = field(default_factory=ExecutionConfig)
     belief: BeliefConfig = field(default_factory=BeliefConfig)
     decision: DecisionConfig = field(default_factory=DecisionConfig)
-    wam_base: tuple[float, float, float] = (-0.75, 0.0, 0.0)
+    wam_base: tuple[float, float, float] = DEFAULT_WAM_BASE
     hardware: bool = False
     lcm_url: str = "memq://"
     lcm_interface: LcmInterfaceConfig = field(default_factory=LcmInterfaceConfig)

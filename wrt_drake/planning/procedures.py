@@ -120,13 +120,16 @@ class RrgInfo:
     """
 
     def __init__(self, search, delta: float, depth: int = 2, max_actions: int = MAX_ACTIONS, refined_search=None,
-                 lift_held_grasp: bool = False):
+                 lift_held_grasp: bool = False, wrt_feasible=None):
         if not 0.0 < delta < 1.0:
             raise ValueError(f"the risk threshold must be in (0, 1), got {delta}")
         if depth < 1:
             raise ValueError(f"the search depth must be at least 1, got {depth}")
         self.search, self.delta, self.depth, self.max_actions = search, delta, depth, max_actions
         self.lift_held_grasp = lift_held_grasp
+        #: ``wrt_feasible(wrt, w_hat) -> bool``: can the arm execute ``wrt`` at ``w_hat``? None: always (the
+        #: floating hand). The search only chooses among the WRTs the arm can execute at the MAP pose.
+        self.wrt_feasible = wrt_feasible
         self.searches = [search] + ([refined_search] if refined_search is not None else [])
         self.name = "rrg-info-entropy" if search.leaf == "entropy" else "rrg-info"
         self.goal = search.actions[0].wrt
@@ -140,7 +143,8 @@ class RrgInfo:
                          f"prepared: {[tuple(s.grid.spacing) for s in self.searches]}")
 
     def decide(self, belief: Belief, actions_taken: int, exclude=frozenset(), held_at=None) -> Decision:
-        """``exclude``: names of WRTs the arm could not execute from this belief's MAP pose (skipped);
+        """``exclude``: names of WRTs the arm could not execute from this belief's MAP pose (skipped; with
+        ``wrt_feasible``, those it cannot execute there are skipped before trying them);
         ``held_at``: see :func:`terminal_decision` (used with ``lift_held_grasp``)."""
         final, rho = terminal_decision(self.goal, self.search.region, belief, actions_taken, self.delta,
                                        self.max_actions, held_at if self.lift_held_grasp else None)
@@ -151,7 +155,8 @@ class RrgInfo:
         if final is not None:  # confident, but the arm cannot execute the goal grasp here: re-orient first
             rho = final.risk
         search = self.search_for(belief.grid)
-        allowed = [j for j, a in enumerate(search.actions) if a.wrt.name not in exclude]
+        allowed = [j for j, a in enumerate(search.actions) if a.wrt.name not in exclude
+                   and (self.wrt_feasible is None or (feasible if j == 0 else self.wrt_feasible(a.wrt, w_hat)))]
         if not allowed:
             return Decision(self.goal, w_hat, final=True, risk=rho, reason="no executable WRT left: goal grasp")
         result = search.search(belief.p, self.depth, grid=belief.grid, allowed=allowed)

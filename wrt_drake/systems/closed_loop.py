@@ -60,37 +60,50 @@ class EpisodeResult:
         return executed_actions(self.steps)
 
 
-def object_wrts(spec, geometry) -> list:
-    """The object's WRT set (goal first, then information and re-orientation WRTs)."""
+def object_wrts(spec, geometry, robot: str = "floating") -> list:
+    """The object's WRT set for the robot (goal first, then information and re-orientation WRTs)."""
     try:
         from wrt_drake.task.wrt_library import wrt_set
     except ImportError:  # pragma: no cover - the library is optional for the goal-only procedures
         return [goal_wrt(spec)]
-    return wrt_set(spec, geometry)
+    return wrt_set(spec, geometry, robot)
 
 
-def goal_feasibility(scenario: Scenario, goal):
-    """``feasible(w_hat)``: whether the arm can execute the goal WRT instantiated at ``w_hat`` (Drake IK from
-    the start configuration; cached per millimetre and centiradian). None for the floating hand."""
+def wrt_feasibility(scenario: Scenario):
+    """``feasible(wrt, w_hat)``: whether the arm can execute ``wrt`` instantiated at ``w_hat``, the way the
+    executor will: Drake IK along its whole path from the start configuration (and, for the goal WRT, the lift
+    after it). Cached per WRT, millimetre and centiradian. None for the floating hand, which reaches every WRT."""
     if scenario.robot != "wam":
         return None
     from wrt_drake.systems.kinematics import Unreachable
     from wrt_drake.systems.station import make_kinematics
 
     kinematics = make_kinematics(scenario)
+    lift_m = scenario.execution.lift_height_m
     cache: dict = {}
 
-    def feasible(w_hat) -> bool:
-        key = tuple(np.round(np.asarray(w_hat, dtype=float) * [1000, 1000, 100]).astype(int))
+    def feasible(wrt, w_hat) -> bool:
+        key = (wrt.name, *np.round(np.asarray(w_hat, dtype=float) * [1000, 1000, 100]).astype(int))
         if key not in cache:
+            waypoints = wrt.instantiate(poses.planar_pose_matrix(*w_hat))
+            if wrt.kind == "goal":
+                lift = waypoints[-1].copy()
+                lift[2, 3] += lift_m
+                waypoints = np.concatenate([waypoints, lift[None]])
             try:
-                kinematics.plan(goal.instantiate(poses.planar_pose_matrix(*w_hat)), kinematics.q_start)
+                kinematics.plan(waypoints, kinematics.q_start)
                 cache[key] = True
             except Unreachable:
                 cache[key] = False
         return cache[key]
 
     return feasible
+
+
+def goal_feasibility(scenario: Scenario, goal):
+    """``feasible(w_hat)``: :func:`wrt_feasibility` of the goal WRT; None for the floating hand."""
+    feasible = wrt_feasibility(scenario)
+    return None if feasible is None else (lambda w_hat: feasible(goal, w_hat))
 
 
 def make_procedure(policy: str, spec, target_success: float, depth: int = 2, estimator=None, prior=None,
@@ -108,8 +121,10 @@ def make_procedure(policy: str, spec, target_success: float, depth: int = 2, est
     if policy in ("rrg-info", "rrg-info-entropy"):
         # Re-orientation WRTs make a goal WRT the arm cannot reach feasible: they are searched over only
         # when reachability is modelled (the WAM); the floating hand reaches every goal grasp.
-        feasible = goal_feasibility(scenario, goal) if scenario is not None else None
-        wrts = [w for w in object_wrts(spec, object_geometry(spec)) if feasible is not None or w.kind != "reorient"]
+        wrt_feasible = wrt_feasibility(scenario) if scenario is not None else None
+        feasible = None if wrt_feasible is None else (lambda w_hat: wrt_feasible(goal, w_hat))
+        robot = scenario.robot if scenario is not None else "floating"
+        wrts = [w for w in object_wrts(spec, object_geometry(spec), robot) if feasible is not None or w.kind != "reorient"]
         leaf = "entropy" if policy == "rrg-info-entropy" else "risk"
 
         def prepared(grid, sigma):
@@ -122,7 +137,8 @@ def make_procedure(policy: str, spec, target_success: float, depth: int = 2, est
         if refinement is not None and not refinement.on_lattice(prior.grid) and refinement.finer_than(prior.grid):
             # the adaptive grid's window; its prior spread for pruning is a third of its half extents (num_sigma = 3)
             refined = prepared(refinement.window(prior.grid.center), np.asarray(refinement.half_extent) / 3.0)
-        return RrgInfo(search, delta=delta, depth=depth, refined_search=refined, lift_held_grasp=lift_held)
+        return RrgInfo(search, delta=delta, depth=depth, refined_search=refined, lift_held_grasp=lift_held,
+                       wrt_feasible=wrt_feasible)
     raise ValueError(f"unknown policy {policy!r}; choose from {', '.join(POLICIES)}")
 
 

@@ -199,17 +199,16 @@ def _state_permutation(plant: MultibodyPlant, instance, names: list[str]) -> np.
     return P
 
 
-#: The start pose is this far back from the nominal pose toward the robot's base (the -x side of the table).
+#: The start pose is this far back from the nominal pose toward the robot's side of the table (-x).
 START_SETBACK = 0.30
 
 
 def start_hand_pose(scenario: Scenario) -> np.ndarray:
     """The common start configuration's hand pose: palm down, ``START_HEIGHT`` above the table and
-    ``START_SETBACK`` back from the nominal pose toward the WAM's base (for the floating hand too, so both
-    variants sweep the same transit)."""
+    ``START_SETBACK`` back from the nominal pose toward -x, the robot's side of the table (for both robots,
+    so both variants sweep the same transit; whatever the WAM's mount)."""
     x, y, _ = scenario.nominal_pose.as_vector()
-    direction = np.asarray(scenario.wam_base[:2]) - np.array([x, y])
-    x, y = np.array([x, y]) + START_SETBACK * direction / np.linalg.norm(direction)
+    x = x - START_SETBACK
     return poses.transform(poses.rotation_rpy(np.pi, 0.0, 0.0), np.array([x, y, START_HEIGHT]))
 
 

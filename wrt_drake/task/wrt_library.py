@@ -22,6 +22,7 @@ the file and the key path, e.g. ``box.yaml: wrts[1].waypoints[0].xyz: unknown ke
         spread_deg: 0                # finger spread held during the motion, in [0, 180]
         preshape_deg: 0              # inner-joint angle of every finger during the motion, in [0, 140]
         reorientation_angle_deg: 30  # reorient only (required there, forbidden for info): turn about +z_O
+        robots: [floating, wam]      # optional (default both): the robots this WRT is used on
         waypoints:                   # hand poses X_OH in the object frame O, at least two
           - {xyz_m: [-0.40, 0, 0.35], rpy_deg: [0, 90, 0]}
           - {xyz_m: [-0.40, 0, 0.05], rpy_deg: [0, 90, 0]}
@@ -56,6 +57,7 @@ import numpy as np
 import yaml
 
 from wrt_drake import poses, resources
+from wrt_drake.scenario import ROBOTS
 from wrt_drake.objects.spec import ObjectSpec
 from wrt_drake.task.object_goal import goal_wrt
 from wrt_drake.task.wrt import GOAL, INFO, REORIENT, WorldRelativeTrajectory
@@ -105,6 +107,13 @@ def _nonempty(value: str) -> str | None:
     return None if value.strip() else "must be a non-empty string"
 
 
+def _robots(values: list[str]) -> str | None:
+    unknown = [v for v in values if v not in ROBOTS]
+    if unknown or not values:
+        return f"must list robots from {', '.join(ROBOTS)}" + (f"; unknown: {', '.join(unknown)}" if unknown else "")
+    return None
+
+
 def _name(value: str) -> str | None:
     if not value.strip() or any(c.isspace() for c in value):
         return "must be a non-empty name without spaces"
@@ -136,6 +145,7 @@ class WrtSpec:
     spread_deg: float = field(default=0.0, metadata={"check": _in_range(0.0, 180.0)})
     preshape_deg: float = field(default=0.0, metadata={"check": _in_range(0.0, 140.0)})
     reorientation_angle_deg: float | None = field(default=None, metadata={"check": _in_range(-180.0, 180.0)})
+    robots: list[str] = field(default_factory=lambda: list(ROBOTS), metadata={"check": _robots})
 
 
 @dataclass(frozen=True)
@@ -154,8 +164,10 @@ def _to_wrt(spec: WrtSpec) -> WorldRelativeTrajectory:
         reorientation_angle=math.radians(spec.reorientation_angle_deg or 0.0))
 
 
-def load_wrt_file(path: Path | str, object_name: str | None = None) -> list[WorldRelativeTrajectory]:
-    """The WRTs of a WRT file, checked strictly (see the module docstring for the schema)."""
+def load_wrt_file(path: Path | str, object_name: str | None = None,
+                  robot: str | None = None) -> list[WorldRelativeTrajectory]:
+    """The WRTs of a WRT file, checked strictly (see the module docstring for the schema); with ``robot``,
+    only those whose ``robots`` list it."""
     path = Path(path)
     try:
         data = yaml.safe_load(path.read_text())
@@ -178,7 +190,7 @@ def load_wrt_file(path: Path | str, object_name: str | None = None) -> list[Worl
             raise WrtFileError(f"{where}.reorientation_angle_deg: required for a reorient WRT")
         if spec.kind == INFO and spec.reorientation_angle_deg is not None:
             raise WrtFileError(f"{where}.reorientation_angle_deg: only allowed for a reorient WRT")
-    return [_to_wrt(spec) for spec in document.wrts]
+    return [_to_wrt(spec) for spec in document.wrts if robot is None or robot in spec.robots]
 
 
 # ----------------------------------------------------------------------------------------------
@@ -310,14 +322,16 @@ def default_info_wrts(spec: ObjectSpec, geometry, minimum: int = 2) -> list[Worl
 
 # ----------------------------------------------------------------------------------------------
 
-def wrt_set(spec: ObjectSpec, geometry=None) -> list[WorldRelativeTrajectory]:
-    """``T`` for the object: the goal WRT first, then the hand-written WRTs of ``models/wrts/NAME.yaml``
-    if that file exists, else :func:`default_info_wrts` from ``geometry`` (its ObjectGeometry; built from
-    ``spec`` when not given)."""
+def wrt_set(spec: ObjectSpec, geometry=None, robot: str = "floating") -> list[WorldRelativeTrajectory]:
+    """``T`` for the object and the robot: the goal WRT first, then the hand-written WRTs of
+    ``models/wrts/NAME.yaml`` for that robot if that file exists, else :func:`default_info_wrts` from
+    ``geometry`` (its ObjectGeometry; built from ``spec`` when not given)."""
+    if robot not in ROBOTS:
+        raise ValueError(f"unknown robot {robot!r}; choose from {', '.join(ROBOTS)}")
     wrts = [goal_wrt(spec)]
     path = wrt_dir() / f"{spec.name}.yaml"
     if path.is_file():
-        wrts += load_wrt_file(path, spec.name)
+        wrts += load_wrt_file(path, spec.name, robot)
     else:
         if geometry is None:
             from wrt_drake.objects.geometry import object_geometry

@@ -1,0 +1,100 @@
+"""Reachability of the WRTs on the WAM at its default mount (issue 15 items 1-2) and ``wrt-drake reach``."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from wrt_drake import poses
+from wrt_drake.cli import main
+from wrt_drake.objects.spec import list_objects, load_object
+from wrt_drake.scenario import Scenario
+from wrt_drake.systems.reachability import axis_quadrature, checkpoints, prior_quadrature, reach_report, reachable
+from wrt_drake.systems.station import make_kinematics
+from wrt_drake.task.wrt import GOAL, INFO
+from wrt_drake.task.wrt_library import wrt_set
+
+#: The quadrature the reach goals are judged on (cells per axis over +-3 sigma).
+POINTS = (3, 3, 5)
+
+
+def test_axis_quadrature_gives_each_cell_its_gaussian_mass():
+    centres, mass = axis_quadrature(sigma=0.05, num_sigma=3.0, points=6)
+    edges = np.linspace(-0.15, 0.15, 7)
+    expected = np.diff(stats.norm.cdf(edges, scale=0.05))
+    np.testing.assert_allclose(mass, expected / expected.sum(), rtol=1e-12)
+    np.testing.assert_allclose(centres, (edges[1:] + edges[:-1]) / 2, atol=1e-15)
+
+
+def test_prior_quadrature_is_centred_on_the_nominal_pose_and_caps_theta_at_the_circle():
+    xyt, weights = prior_quadrature(np.array([0.1, -0.2, 0.3]), (0.05, 0.05, np.deg2rad(30.0)), 3.0, (3, 3, 5))
+    assert xyt.shape == (45, 3) and weights.sum() == pytest.approx(1.0)
+    np.testing.assert_allclose(np.sum(weights[:, None] * xyt, axis=0), [0.1, -0.2, 0.3], atol=1e-12)
+    wide, _ = prior_quadrature(np.zeros(3), (0.01, 0.01, np.deg2rad(90.0)), 3.0, (1, 1, 4))
+    assert np.max(np.abs(wide[:, 2])) < np.pi      # +-3 sigma = +-270 deg is cut to the circle
+
+
+def test_goal_checkpoints_add_the_lift_and_information_ones_do_not():
+    spec = load_object("can")
+    goal, info = wrt_set(spec, robot="wam")[0], wrt_set(spec, robot="wam")[1]
+    X_WO = poses.planar_pose_matrix(0.02, -0.01, 0.4)
+    goal_points = checkpoints(goal, X_WO, lift_height_m=0.1)
+    assert len(goal_points) == len(goal.X_OH) + 1
+    np.testing.assert_allclose(goal_points[-1][:3, 3], goal_points[-2][:3, 3] + [0, 0, 0.1], atol=1e-12)
+    assert len(checkpoints(info, X_WO, 0.1)) == len(info.X_OH)
+
+
+def test_a_hand_pose_beyond_the_arm_is_not_reachable_and_the_start_pose_is():
+    kinematics = make_kinematics(Scenario(robot="wam"))
+    X_start = kinematics.hand_pose(kinematics.q_start)
+    assert reachable(kinematics, X_start[None])
+    far = X_start.copy()
+    far[:3, 3] += [1.5, 0.0, 0.0]
+    assert not reachable(kinematics, np.stack([X_start, far]))
+
+
+def test_the_floating_hand_reaches_every_wrt_everywhere():
+    scenario = Scenario(robot="floating", object="power_drill")
+    rows = reach_report(make_kinematics(scenario), wrt_set(load_object("power_drill")), np.zeros(3),
+                        {"high": scenario.belief.sigma("high")}, 3.0, 0.1, points=(2, 2, 3))
+    assert [row.mass["high"] for row in rows] == pytest.approx([1.0] * len(rows))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list_objects())
+def test_the_wam_reaches_the_goal_and_two_information_wrts(name):
+    """At the default mount, over the high-uncertainty prior (5 cm, 30 deg; quadrature POINTS): the goal WRT
+    over >= 99 % of the mass (the pitcher excepted: its handle turned away is what re-orientation is for), and
+    at least two information WRTs over >= 95 %."""
+    scenario = Scenario(robot="wam", object=name)
+    rows = reach_report(make_kinematics(scenario), wrt_set(load_object(name), robot="wam"), np.zeros(3),
+                        {"high": scenario.belief.sigma("high")}, 3.0, scenario.execution.lift_height_m,
+                        points=POINTS)
+    mass = {row.name: row.mass["high"] for row in rows}
+    goal = next(row for row in rows if row.kind == GOAL)
+    informative = [row.name for row in rows if row.kind == INFO and row.mass["high"] >= 0.95]
+    if name == "brita_pitcher":
+        assert 0.5 < goal.mass["high"] < 0.99, mass
+    else:
+        assert goal.mass["high"] >= 0.99, mass
+    assert len(informative) >= 2, mass
+
+
+def test_reach_command_reports_json_and_fails_when_a_goal_is_short(capsys):
+    status = main(["reach", "--object", "brita_pitcher", "--levels", "high", "--points", "2", "2", "3", "--json",
+                   "--no-progress"])
+    report = json.loads(capsys.readouterr().out)
+    (pitcher,) = report["reports"]
+    assert pitcher["object"] == "brita_pitcher" and pitcher["robot"] == "wam"
+    names = [row["name"] for row in pitcher["wrts"]]
+    assert names[0] == "goal" and set(names) == {w.name for w in wrt_set(load_object("brita_pitcher"), robot="wam")}
+    goal_mass = pitcher["wrts"][0]["mass"]["high"]
+    assert (status == 1) == (goal_mass < 0.99) and report["goal_short"] == (["brita_pitcher"] if status else [])
+
+
+def test_reach_command_names_an_unknown_object(capsys):
+    assert main(["reach", "--object", "teapot", "--no-progress"]) == 2
+    assert "teapot" in capsys.readouterr().err
