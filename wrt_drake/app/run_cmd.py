@@ -81,7 +81,7 @@ class CommandPrinter:
         self.previous[name] = (t, q)
         if t - self.last_printed[name] >= self.period_s - 1e-9:
             self.last_printed[name] = t
-            print(f"{name:<14} t={t:8.3f} s  [{', '.join(f'{v:+.4f}' for v in q)}]", file=self.out)
+            print(f"{name:<14} t={t:8.3f} s  [{', '.join(f'{v:+.4f}' for v in q)}]", file=self.out, flush=True)
 
 
 def main(args) -> int:
@@ -90,6 +90,7 @@ def main(args) -> int:
     from wrt_drake.hardware.channels import HardwareFault
     from wrt_drake.hardware.interface import build_hardware_station
     from wrt_drake.systems.closed_loop import run_episode
+    from wrt_drake.systems.decision import GRASPED
 
     scenario = scenario_from_args(args)
     if args.lcm_url:
@@ -119,11 +120,8 @@ def main(args) -> int:
             summary = {"policy": episode.policy, "status": episode.status, "actions": episode.actions,
                        "steps": [step.to_record() for step in episode.steps]}
             print_steps(summary)
-            final = episode.final_run
-            felt = sorted(final.observation.contacts_by_sensor()) if final is not None and final.observation else []
-            print(f"episode ended: {episode.status} after {episode.actions} action(s); the final grasp felt "
-                  f"{', '.join(felt) or 'nothing'}. There is no ground truth on a robot: judge the grasp by eye.")
-            return 0 if episode.status == "grasped" else 1
+            print(ending(episode))
+            return 0 if episode.status == GRASPED else 1
         else:
             episode = run_episode(scenario, args.policy, **kwargs)
     except HardwareFault as error:
@@ -133,4 +131,23 @@ def main(args) -> int:
     summary = episode_summary(holder["runner"].scenario, episode, time.perf_counter() - start)
     print_steps(summary)
     print_human(summary)
+    print(ending(episode))
     return 0 if summary["success"] else 1
+
+
+def ending(episode) -> str:
+    """The run's last line: how the episode ended and why. A grasp: what the hand felt, and where the station saw
+    the object (a simulation) whether it failed and why; on a robot the lab judges it. Otherwise: why the episode
+    ended (the last of its notes)."""
+    from wrt_drake.experiments.trial import failure_reason
+    from wrt_drake.systems.decision import GRASPED
+
+    head = f"episode ended: {episode.status} after {episode.actions} action(s)"
+    final = episode.final_run
+    if episode.status == GRASPED:
+        felt = sorted(final.observation.contacts_by_sensor()) if final is not None and final.observation else []
+        line = f"{head}; the final grasp felt {', '.join(felt) or 'nothing'}"
+        if final is None or not final.sees_object:
+            return f"{line}. There is no ground truth on a robot: judge the grasp by eye."
+        return f"{line}." if episode.success else f"{line}, but it failed: {failure_reason(episode)}."
+    return f"{head}: {episode.notes[-1]}" if episode.notes else f"{head}."

@@ -9,8 +9,10 @@ The episode's status is the decision log's (:mod:`wrt_drake.systems.decision`). 
 observes the episode every ``STEP_S`` (:mod:`wrt_drake.systems.station_runner`): it runs each request the decision
 procedure issues to its end (:class:`~wrt_drake.systems.station_runner.WrtWatch`) and ends the episode in the log on
 what only the simulation knows: the object lost (:func:`object_lost`, from its true pose), the executor timing
-out, or the episode's simulated time passing :func:`episode_time_limit_s` while no request comes. The
-simulator's monitor stops the simulation at the observation point where the log says the episode is over.
+out, or the episode's simulated time passing :func:`episode_time_limit_s` while no request comes; and, on a
+station that cannot see the object, a final grasp the hand did not feel (``empty_hand``, see
+:func:`~wrt_drake.systems.station_runner.touch_problem`). The simulator's monitor stops the simulation at the
+observation point where the log says the episode is over; the reason an episode ended is among its notes.
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ from wrt_drake.objects.geometry import object_geometry
 from wrt_drake.planning.procedures import POLICIES, OpenLoop, RrgGoal, RrgInfo, prepare_search
 from wrt_drake.scenario import PlanarPose, Scenario
 from wrt_drake.systems.belief_estimator import BeliefEstimatorSystem
-from wrt_drake.systems.decision import GRASPED, DecisionProcedureSystem, episode_outcome
+from wrt_drake.systems.decision import EMPTY_HAND, GRASPED, DecisionProcedureSystem, episode_outcome
 from wrt_drake.systems.station_runner import StationRunner, WrtRun, WrtWatch
 from wrt_drake.systems.episode_step import UNREACHABLE, EpisodeStep, executed_actions
 from wrt_drake.systems.station import load_scenario_object
@@ -323,7 +325,12 @@ class EpisodeWatch:
             self.notes.append(f"step {n}: {run.message}; choosing again")
         elif outcome == GRASPED:
             self.final_run = run
-            self._end(GRASPED)
+            empty = None if run.sees_object else run.unseen_problem()
+            if empty:
+                self.notes.append(f"step {n}: {empty}")
+                self._end(EMPTY_HAND, empty)
+            else:
+                self._end(GRASPED)
         elif outcome is not None:
             self.notes.append(f"step {n}: {run.message}")
             self._end(outcome, run.message)

@@ -32,6 +32,9 @@ from wrt_drake.task.wrt import GOAL
 #: ``EpisodeLog.status`` while the episode goes on; the final grasp lifted ends it as :data:`GRASPED`.
 RUNNING = "running"
 GRASPED = "grasped"
+#: ``EpisodeLog.status`` of an episode whose final grasp lifted, on a station that cannot see the object, when
+#: the hand felt nothing when it closed or lost every contact during the lift (set by the episode runner).
+EMPTY_HAND = "empty_hand"
 
 
 def episode_outcome(request: ActionRequest, result) -> str | None:
@@ -100,9 +103,10 @@ class DecisionProcedureSystem(LeafSystem):
     def end_episode(self, context, status: str, reason: str = ""):
         """End the episode in ``context`` (this system's context) with ``status`` (and ``reason``), between
         simulator steps; no decision follows. An episode already over keeps its status: a different one raises
-        RuntimeError (two verdicts on one episode)."""
+        RuntimeError (two verdicts on one episode), except that ``grasped`` (the final grasp lifted, this system's
+        verdict) may be judged :data:`EMPTY_HAND` by the runner, which felt the lift."""
         log = self.log(context)
-        if log.done:
+        if log.done and not (log.status == GRASPED and status == EMPTY_HAND):
             if log.status != status:
                 raise RuntimeError(f"the episode already ended as {log.status!r}; cannot end it as {status!r}")
             return

@@ -11,6 +11,12 @@ simulator's monitor (``Simulator.set_monitor``), looks at the state there (the e
 the true poses); the true poses recorded and the grasp judgement are sampled at these points and nowhere else.
 The monitor ends the simulation (``EventStatus.ReachedTermination``) at the point where what it watches is
 over: one WRT (:class:`WrtWatch`), or a whole episode (:mod:`wrt_drake.systems.closed_loop`).
+
+Judging a grasp without seeing the object. On a station that does not know the object's pose (a real robot, or a
+simulated robot in another process), the hand's own sensors are the only evidence: a final grasp also records
+what the hand felt (:class:`TouchRecord`: the fingers that stopped on a contact when the hand closed, and the
+sensors in contact at every observation point of the lift and hold), and :func:`touch_problem` says why it is not
+a grasp: the arm did not lift, no finger closed on anything, or nothing was felt any more at the end of the hold.
 """
 
 from __future__ import annotations
@@ -25,12 +31,12 @@ from pydrake.systems.framework import DiagramBuilder, EventStatus
 from wrt_drake import poses
 from wrt_drake.objects.spec import ObjectSpec
 from wrt_drake.scenario import Scenario
-from wrt_drake.systems.executor import ActionRequest, ExecutionResult, RequestSource, WrtExecutor
+from wrt_drake.systems.executor import ActionRequest, ExecutionResult, Phase, RequestSource, WrtExecutor
 from wrt_drake.systems.station import build_station
 from wrt_drake.systems.station_interface import Station
 from wrt_drake.task.goal import GraspDeviation, grasp_error, in_goal_region
 from wrt_drake.task.object_goal import goal_grasp_region
-from wrt_drake.task.observation import Observation
+from wrt_drake.task.observation import FINGER_ASPECTS, Observation
 from wrt_drake.task.wrt import WorldRelativeTrajectory
 
 #: The observation period (s of simulated time): the runner looks at the simulation this often.
@@ -39,6 +45,45 @@ STEP_S = 0.05
 HELD_OFFSET_M = 0.03
 #: ... and as risen when it rose by more than this fraction of the lift height.
 RISEN_FRACTION = 0.5
+
+
+@dataclass(frozen=True)
+class TouchRecord:
+    """What the executor and the hand's tactile sensors say of a final grasp (see the module docstring).
+
+    ``lifted``: the executor lifted and held it (its ``ExecutionResult.lifted``); ``closed_on``: the sensors of the
+    fingers that stopped on a contact when the hand closed (empty: every finger closed on nothing; None for an
+    in-place lift, which does not close again); ``lifting``: ``(t, sensors)`` at each observation point of the lift
+    and the hold, ``sensors`` the names of those in contact at time ``t`` (s).
+    """
+
+    lifted: bool
+    closed_on: tuple[str, ...] | None
+    lifting: tuple[tuple[float, tuple[str, ...]], ...] = ()
+
+
+def touch_problem(touch: TouchRecord, message: str = "") -> str | None:
+    """Why a final grasp whose object nobody can see is not a grasp, judged from the touch record alone, or None:
+
+    * the arm did not lift it (``touch.lifted`` False; ``message``: the executor's reason);
+    * no finger stopped on a contact when the hand closed (``closed_on`` empty): the hand closed on nothing;
+    * no sensor felt anything at the last observation point of the hold: the object was lost during the lift
+      (reported from the first point of that final run of empty samples). Points without contact followed by
+      contact again (a sensor flickering) are not a loss.
+    """
+    if not touch.lifted:
+        return f"the arm did not lift the final grasp{': ' + message if message else ''}"
+    if touch.closed_on is not None and not touch.closed_on:
+        return "the final grasp felt nothing: no finger stopped on a contact when the hand closed (the hand is empty)"
+    if touch.lifting and not touch.lifting[-1][1]:
+        first_empty = len(touch.lifting) - 1
+        while first_empty > 0 and not touch.lifting[first_empty - 1][1]:
+            first_empty -= 1
+        held = "" if first_empty == 0 else f" (last felt at t = {touch.lifting[first_empty - 1][0]:.2f} s)"
+        return (f"the hand lost contact during the lift: no sensor felt anything from t = "
+                f"{touch.lifting[first_empty][0]:.2f} s to the end of the hold at t = {touch.lifting[-1][0]:.2f} s"
+                f"{held} (the hand is empty)")
+    return None
 
 
 @dataclass
@@ -56,10 +101,21 @@ class WrtRun:
     sim_time_s: float = 0.0
     wall_time_s: float = 0.0
     notes: list = field(default_factory=list)
+    touch: TouchRecord | None = None    # a final grasp's touch record (None otherwise)
 
     @property
     def success(self) -> bool:
         return self.status == "done" and self.in_goal_region and self.lifted
+
+    @property
+    def sees_object(self) -> bool:
+        """Whether the station knew the object's true pose (a simulation in this process), so that the grasp
+        was judged on it; False on a real robot (NaN poses), where only :meth:`unseen_problem` can judge."""
+        return bool(np.all(np.isfinite(self.X_WO_after)))
+
+    def unseen_problem(self) -> str | None:
+        """Why this final grasp is not a grasp, judged by touch alone (:func:`touch_problem`), or None."""
+        return None if self.touch is None else touch_problem(self.touch, self.message)
 
 
 class ObservationMonitor:
@@ -211,7 +267,9 @@ class WrtWatch:
 
     The grasp succeeded when the executor is done and lifted, ``X_OH`` at the lift is in the goal region, the
     object stayed in the hand (``X_OH``'s position moved less than :data:`HELD_OFFSET_M`) and rose (by more
-    than :data:`RISEN_FRACTION` of the lift height).
+    than :data:`RISEN_FRACTION` of the lift height). A final grasp also gets its :class:`TouchRecord` (the
+    station's ``tactile`` output read at the observation points of the lift and hold), for stations that cannot
+    see the object.
     """
 
     def __init__(self, runner: StationRunner, request_id: int, lift: bool):
@@ -222,6 +280,7 @@ class WrtWatch:
         self.deadline = self.t_begin + runner.scenario.execution.timeout_s
         self._X_OH_at_lift = None
         self._z_at_lift = None
+        self._lifting: list[tuple[float, tuple[str, ...]]] = []
         self.run: WrtRun | None = None
 
     def observe(self) -> WrtRun | None:
@@ -232,6 +291,9 @@ class WrtWatch:
             X_WO_now = runner.X_WO()
             self._X_OH_at_lift = poses.invert(X_WO_now) @ runner.X_WH()
             self._z_at_lift = X_WO_now[2, 3]
+        if self.lift and memory.phase in (Phase.LIFT, Phase.HOLD) and memory.handled_id == self.request_id:
+            frame = runner.station.diagram.GetOutputPort("tactile").Eval(runner.station_context)
+            self._lifting.append((runner.context.get_time(), tuple(frame.sensor_names())))
         # Look the request up among all completed ones: in a closed loop the next request may already have
         # started between two observation points.
         result = next((r for r in memory.completed if r.request_id == self.request_id), None)
@@ -252,6 +314,13 @@ class WrtWatch:
             phase = runner.executor.memory(runner.executor_context).phase
             run.message = (f"the executor did not finish within {scenario.execution.timeout_s} s of simulated "
                            f"time (stuck in phase {phase!r})")
+        if self.lift and result is not None:
+            fingers = [] if result.observation is None else \
+                [a for a in result.observation.aspects if a.name in FINGER_ASPECTS]
+            closed_on = None if result.observation is None else \
+                tuple(c.sensor for a in fingers if a.stopped_by_contact for c in a.contacts)
+            run.touch = TouchRecord(lifted=bool(result.status == "done" and result.lifted), closed_on=closed_on,
+                                    lifting=tuple(self._lifting))
         if self.lift and result is not None and result.status == "done" and self._X_OH_at_lift is not None:
             region = goal_grasp_region(runner.station.object_spec)
             run.grasp_error = grasp_error(self._X_OH_at_lift, region)
