@@ -275,9 +275,11 @@ class EpisodeWatch:
 
     It waits for request 0, 1, ... of the decision procedure in turn, watches each to its end
     (:class:`~wrt_drake.systems.station_runner.WrtWatch`: the true poses before and after, the grasp judgement) and
-    then, at the same observation point, looks for the next. :meth:`observe` returns why the episode is over
-    once the decision log says so, else None. ``moved``: request id -> the object's true planar pose before and
-    after it ran; ``notes``: what happened besides the decisions; ``final_run``: the judged final grasp.
+    then, at the same observation point, looks for the next. Requests that began and ended between two
+    observation points (WRTs found unreachable at once, one per decision period) are taken from the executor's
+    completed results in order, so the watch never waits for a request that is already over. :meth:`observe`
+    returns why the episode is over once the decision log says so, else None. ``moved``: request id -> the
+    object's true planar pose before and after it ran; ``notes``: what happened besides the decisions; ``final_run``: the judged final grasp.
     """
 
     def __init__(self, runner: StationRunner, decision: DecisionProcedureSystem, time_limit_s: float):
@@ -290,6 +292,8 @@ class EpisodeWatch:
         self.moved: dict[int, tuple] = {}
         self.notes: list[str] = []
         self.final_run: WrtRun | None = None
+        self._ended_here = False        # the watch ended the episode (and noted why)
+        self._noted_end = False
 
     def log(self):
         return self.decision.log(self.decision_context)
@@ -305,16 +309,38 @@ class EpisodeWatch:
             self._await_request()
         now = self.runner.context.get_time()
         if self.watch is None and not self.log().done and now > self.time_limit_s:
-            self._end(TIME_LIMIT, f"no request {self.request_id} from the decision procedure within the episode's "
-                                  f"time limit ({self.time_limit_s:g} s of simulated time)")
+            reason = (f"no request {self.request_id} from the decision procedure within the episode's time limit "
+                      f"({self.time_limit_s:g} s of simulated time)")
+            self.notes.append(reason)
+            self._end(TIME_LIMIT, reason)
         log = self.log()
+        if log.done and log.reason and not self._ended_here and not self._noted_end:
+            self.notes.append(log.reason)       # the decision procedure ended it (it could make no progress)
+            self._noted_end = True
         return f"episode over: {log.status}" if log.done else None
 
     def _await_request(self):
         request = self.log().request
-        if request is not None and request.request_id == self.request_id:
+        if request is None:
+            return
+        while self.request_id < request.request_id and not self.log().done:
+            if not self._ran_unobserved(self.request_id):
+                return
+        if request.request_id == self.request_id and not self.log().done:
             self.request = request
             self.watch = WrtWatch(self.runner, request.request_id, request.lift)
+
+    def _ran_unobserved(self, request_id: int) -> bool:
+        """Account for request ``request_id``, which began and ended between two observation points, from the
+        executor's completed result (False if there is none yet)."""
+        runner = self.runner
+        completed = runner.executor.memory(runner.executor_context).completed
+        result = next((r for r in completed if r.request_id == request_id), None)
+        if result is None:
+            return False
+        self.request = result.request
+        self._ran(WrtWatch(runner, request_id, result.request.lift).observe())
+        return True
 
     def _ran(self, run: WrtRun):
         """What a finished request means for the episode (it goes on unless this ends it)."""
@@ -343,6 +369,7 @@ class EpisodeWatch:
         self.request_id = n + 1
 
     def _end(self, status: str, reason: str = ""):
+        self._ended_here = True
         self.decision.end_episode(self.decision_context, status, reason)
 
 

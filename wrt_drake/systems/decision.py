@@ -8,7 +8,11 @@ result in, and decides again with the updated belief. The choice itself is made 
 
 The log is the one owner of the episode's status (``done``, ``status``, ``reason``). The system ends the
 episode itself on the executor's outcomes (:func:`episode_outcome`: the final grasp lifted, or an action that
-failed); the episode runner ends it through :meth:`DecisionProcedureSystem.end_episode` on what only the
+failed) and when the procedure can make no progress: after a WRT was found unreachable (nothing moved, so the
+belief is the same), a procedure that chooses a WRT already found unreachable from this belief would be refused
+again and again (RRG-Goal has only its goal WRT), so the episode ends as ``unreachable`` with the reason
+(:func:`repeated_unreachable`). Between two executed actions each WRT can be found unreachable at most once, so an
+episode makes at most ``(actions + 1) * |WRTs|`` decisions. The episode runner ends it through :meth:`DecisionProcedureSystem.end_episode` on what only the
 simulation knows (the object lost, the executor timing out, the episode's time bound), and stops the
 simulator when the log says the episode is over.
 """
@@ -16,6 +20,7 @@ simulator when the log says the episode is over.
 from __future__ import annotations
 
 import copy
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -46,6 +51,18 @@ def episode_outcome(request: ActionRequest, result) -> str | None:
     if result.status != "done":
         return result.status
     return GRASPED if request.lift else None
+
+
+def repeated_unreachable(steps, wrt_name: str, w_hat) -> str:
+    """Why an episode whose procedure chose ``wrt_name`` (at the MAP pose ``w_hat``) again, after the executor
+    found it unreachable from the same belief, cannot go on: the reason in words, with the executor's message
+    from the last time it was refused (the latest step of ``steps`` with that WRT and outcome ``unreachable``)."""
+    refused = next((step for step in reversed(steps) if step.wrt == wrt_name and step.outcome == UNREACHABLE), None)
+    why = f" ({refused.message})" if refused is not None and refused.message else ""
+    x, y, theta = (float(v) for v in w_hat)
+    return (f"the decision procedure chose {wrt_name!r} again at the MAP pose x={x:+.3f} m, y={y:+.3f} m, "
+            f"theta={math.degrees(theta):+.1f} deg after the arm found it unreachable from the same "
+            f"belief{why}; no WRT it can choose is reachable, so the episode cannot make progress")
 
 
 @dataclass
@@ -115,11 +132,18 @@ class DecisionProcedureSystem(LeafSystem):
         context.get_mutable_abstract_state(self._index).set_value(log)
 
     def _decide(self, log: EpisodeLog, belief, request_id: int):
+        """Ask the procedure for request ``request_id`` and log it as the current request; or, if it chose a
+        WRT in ``log.excluded``, end the episode instead (see the module docstring), issuing nothing."""
         executed = executed_actions(log.steps)
         start = time.perf_counter()
         decision = self._procedure.decide(belief, actions_taken=executed, exclude=log.excluded,
                                           held_at=log.held_at)
         selection_time_s = time.perf_counter() - start   # wall time the procedure took to choose (s)
+        if decision.wrt.name in log.excluded:
+            # Refused from this very belief before: issuing it again would be refused again, forever.
+            log.done, log.status = True, UNREACHABLE
+            log.reason = repeated_unreachable(log.steps, decision.wrt.name, decision.w_hat)
+            return
         X_WO = poses.planar_pose_matrix(*decision.w_hat)
         log.request = ActionRequest(request_id=request_id, wrt=decision.wrt, X_WO=X_WO, lift=decision.final,
                                     in_place=decision.in_place)
