@@ -138,7 +138,8 @@ def test_an_empty_hand_on_hardware_ends_with_status_1_and_says_so(capsys, monkey
 @pytest.mark.slow
 def test_a_hand_that_lost_contact_during_the_lift_ends_with_status_1_and_says_so(capsys, monkeypatch):
     monkeypatch.chdir(ROOT)
-    code, lines, bridge = _run_against_the_bridge("memq://test_empty_grasp_slips", capsys, ClosesOnSomething(slips=True))
+    code, lines, bridge = _run_against_the_bridge("memq://test_empty_grasp_slips", capsys,
+                                                  ClosesOnSomething(slips=True))
     assert bridge.sent_contacts > 0
     assert code == 1, lines[-3:]
     assert lines[-1].startswith("episode ended: empty_hand after 1 action(s): ")

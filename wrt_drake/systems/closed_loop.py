@@ -279,7 +279,8 @@ class EpisodeWatch:
     observation points (WRTs found unreachable at once, one per decision period) are taken from the executor's
     completed results in order, so the watch never waits for a request that is already over. :meth:`observe`
     returns why the episode is over once the decision log says so, else None. ``moved``: request id -> the
-    object's true planar pose before and after it ran; ``notes``: what happened besides the decisions; ``final_run``: the judged final grasp.
+    object's true planar pose before and after it ran; ``notes``: what happened besides the decisions;
+    ``final_run``: the judged final grasp.
     """
 
     def __init__(self, runner: StationRunner, decision: DecisionProcedureSystem, time_limit_s: float):

@@ -6,15 +6,15 @@ initial belief, then waits until the executor has finished a request *and* the e
 result in, and decides again with the updated belief. The choice itself is made by a decision procedure of
 :mod:`wrt_drake.planning.procedures`; this system owns the timing and the log.
 
-The log is the one owner of the episode's status (``done``, ``status``, ``reason``). The system ends the
-episode itself on the executor's outcomes (:func:`episode_outcome`: the final grasp lifted, or an action that
-failed) and when the procedure can make no progress: after a WRT was found unreachable (nothing moved, so the
-belief is the same), a procedure that chooses a WRT already found unreachable from this belief would be refused
-again and again (RRG-Goal has only its goal WRT), so the episode ends as ``unreachable`` with the reason
-(:func:`repeated_unreachable`). Between two executed actions each WRT can be found unreachable at most once, so an
-episode makes at most ``(actions + 1) * |WRTs|`` decisions. The episode runner ends it through :meth:`DecisionProcedureSystem.end_episode` on what only the
-simulation knows (the object lost, the executor timing out, the episode's time bound), and stops the
-simulator when the log says the episode is over.
+The log is the one owner of the episode's status (``done``, ``status``, ``reason``). The system ends the episode
+itself on the executor's outcomes (:func:`episode_outcome`: the final grasp lifted, or an action that failed) and
+when the procedure can make no progress: after a WRT was found unreachable (nothing moved, so the belief is the
+same), a procedure that chooses a WRT already found unreachable from this belief would be refused again and again
+(RRG-Goal has only its goal WRT), so the episode ends as ``unreachable`` with the reason
+(:func:`repeated_unreachable`). Between two executed actions each WRT can be found unreachable at most once, so
+an episode makes at most ``(actions + 1) * |WRTs|`` decisions. The episode runner ends it through
+:meth:`DecisionProcedureSystem.end_episode` on what only the simulation knows (the object lost, the executor
+timing out, the episode's time bound), and stops the simulator when the log says the episode is over.
 """
 
 from __future__ import annotations
