@@ -9,8 +9,10 @@ The episode's status is the decision log's (:mod:`wrt_drake.systems.decision`). 
 observes the episode every ``STEP_S`` (:mod:`wrt_drake.systems.station_runner`): it runs each request the decision
 procedure issues to its end (:class:`~wrt_drake.systems.station_runner.WrtWatch`) and ends the episode in the log on
 what only the simulation knows: the object lost (:func:`object_lost`, from its true pose), the executor timing
-out, or the episode's simulated time passing :func:`episode_time_limit_s` while no request comes. The
-simulator's monitor stops the simulation at the observation point where the log says the episode is over.
+out, or the episode's simulated time passing :func:`episode_time_limit_s` while no request comes; and, on a
+station that cannot see the object, a final grasp the hand did not feel (``empty_hand``, see
+:func:`~wrt_drake.systems.station_runner.touch_problem`). The simulator's monitor stops the simulation at the
+observation point where the log says the episode is over; the reason an episode ended is among its notes.
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ from wrt_drake.objects.geometry import object_geometry
 from wrt_drake.planning.procedures import POLICIES, OpenLoop, RrgGoal, RrgInfo, prepare_search
 from wrt_drake.scenario import PlanarPose, Scenario
 from wrt_drake.systems.belief_estimator import BeliefEstimatorSystem
-from wrt_drake.systems.decision import GRASPED, DecisionProcedureSystem, episode_outcome
+from wrt_drake.systems.decision import EMPTY_HAND, GRASPED, DecisionProcedureSystem, episode_outcome
 from wrt_drake.systems.station_runner import StationRunner, WrtRun, WrtWatch
 from wrt_drake.systems.episode_step import UNREACHABLE, EpisodeStep, executed_actions
 from wrt_drake.systems.station import load_scenario_object
@@ -289,9 +291,12 @@ class EpisodeWatch:
 
     It waits for request 0, 1, ... of the decision procedure in turn, watches each to its end
     (:class:`~wrt_drake.systems.station_runner.WrtWatch`: the true poses before and after, the grasp judgement) and
-    then, at the same observation point, looks for the next. :meth:`observe` returns why the episode is over
-    once the decision log says so, else None. ``moved``: request id -> the object's true planar pose before and
-    after it ran; ``notes``: what happened besides the decisions; ``final_run``: the judged final grasp.
+    then, at the same observation point, looks for the next. Requests that began and ended between two
+    observation points (WRTs found unreachable at once, one per decision period) are taken from the executor's
+    completed results in order, so the watch never waits for a request that is already over. :meth:`observe`
+    returns why the episode is over once the decision log says so, else None. ``moved``: request id -> the
+    object's true planar pose before and after it ran; ``notes``: what happened besides the decisions;
+    ``final_run``: the judged final grasp.
     """
 
     def __init__(self, runner: StationRunner, decision: DecisionProcedureSystem, time_limit_s: float):
@@ -304,6 +309,8 @@ class EpisodeWatch:
         self.moved: dict[int, tuple] = {}
         self.notes: list[str] = []
         self.final_run: WrtRun | None = None
+        self._ended_here = False        # the watch ended the episode (and noted why)
+        self._noted_end = False
 
     def log(self):
         return self.decision.log(self.decision_context)
@@ -319,16 +326,38 @@ class EpisodeWatch:
             self._await_request()
         now = self.runner.context.get_time()
         if self.watch is None and not self.log().done and now > self.time_limit_s:
-            self._end(TIME_LIMIT, f"no request {self.request_id} from the decision procedure within the episode's "
-                                  f"time limit ({self.time_limit_s:g} s of simulated time)")
+            reason = (f"no request {self.request_id} from the decision procedure within the episode's time limit "
+                      f"({self.time_limit_s:g} s of simulated time)")
+            self.notes.append(reason)
+            self._end(TIME_LIMIT, reason)
         log = self.log()
+        if log.done and log.reason and not self._ended_here and not self._noted_end:
+            self.notes.append(log.reason)       # the decision procedure ended it (it could make no progress)
+            self._noted_end = True
         return f"episode over: {log.status}" if log.done else None
 
     def _await_request(self):
         request = self.log().request
-        if request is not None and request.request_id == self.request_id:
+        if request is None:
+            return
+        while self.request_id < request.request_id and not self.log().done:
+            if not self._ran_unobserved(self.request_id):
+                return
+        if request.request_id == self.request_id and not self.log().done:
             self.request = request
             self.watch = WrtWatch(self.runner, request.request_id, request.lift)
+
+    def _ran_unobserved(self, request_id: int) -> bool:
+        """Account for request ``request_id``, which began and ended between two observation points, from the
+        executor's completed result (False if there is none yet)."""
+        runner = self.runner
+        completed = runner.executor.memory(runner.executor_context).completed
+        result = next((r for r in completed if r.request_id == request_id), None)
+        if result is None:
+            return False
+        self.request = result.request
+        self._ran(WrtWatch(runner, request_id, result.request.lift).observe())
+        return True
 
     def _ran(self, run: WrtRun):
         """What a finished request means for the episode (it goes on unless this ends it)."""
@@ -339,7 +368,12 @@ class EpisodeWatch:
             self.notes.append(f"step {n}: {run.message}; choosing again")
         elif outcome == GRASPED:
             self.final_run = run
-            self._end(GRASPED)
+            empty = None if run.sees_object else run.unseen_problem()
+            if empty:
+                self.notes.append(f"step {n}: {empty}")
+                self._end(EMPTY_HAND, empty)
+            else:
+                self._end(GRASPED)
         elif outcome is not None:
             self.notes.append(f"step {n}: {run.message}")
             self._end(outcome, run.message)
@@ -352,6 +386,7 @@ class EpisodeWatch:
         self.request_id = n + 1
 
     def _end(self, status: str, reason: str = ""):
+        self._ended_here = True
         self.decision.end_episode(self.decision_context, status, reason)
 
 
