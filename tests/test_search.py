@@ -167,7 +167,8 @@ def test_on_the_drill_at_high_uncertainty_rrg_info_gathers_information(drill_sea
 
 
 def test_when_the_goal_grasp_is_out_of_the_wams_reach_rrg_info_reorients():
-    """The pitcher turned to +30 deg: the WAM cannot execute its goal WRT there, though the pose is known.
+    """The pitcher turned to about -55 deg (its handle away from the WAM at its default mount): the WAM cannot
+    execute its goal WRT there, though the pose is known.
     The search, which models reachability and the turn, chooses a re-orientation that makes it feasible."""
     from wrt_drake.scenario import scenario_from_dict
     from wrt_drake.systems.closed_loop import goal_feasibility
@@ -175,14 +176,15 @@ def test_when_the_goal_grasp_is_out_of_the_wams_reach_rrg_info_reorients():
     spec = load_object("brita_pitcher")
     geometry = object_geometry(spec)
     feasible = goal_feasibility(scenario_from_dict({"robot": "wam", "object": "brita_pitcher"}), goal_wrt(spec))
-    assert feasible((0.0, 0.0, 0.0)) and not feasible((0.0, 0.0, np.deg2rad(30.0)))
     grid = PoseGrid.around((0.0, 0.0, 0.0), (0.02, 0.02, np.deg2rad(20.0)), shape=(11, 11, 13))
+    turned = grid.poses()[grid.index_of((0.0, 0.0, np.deg2rad(-55.0)))]
+    assert feasible((0.0, 0.0, 0.0)) and not feasible(turned)
     search = prepare_search(wrt_set(spec, geometry), signed_distance_grid(geometry), grid,
                             np.array([0.02, 0.02, np.deg2rad(20.0)]), goal_grasp_region(spec), feasible=feasible,
                             com_O=geometry.center_of_mass)
     known = np.zeros(grid.shape)
-    known[grid.index_of((0.0, 0.0, np.deg2rad(30.0)))] = 1.0
+    known[grid.index_of((0.0, 0.0, np.deg2rad(-55.0)))] = 1.0
     decision = RrgInfo(search, delta=0.1, depth=1).decide(Belief(grid, known), actions_taken=0)
     assert not decision.final and decision.wrt.kind == "reorient"
-    assert decision.wrt.reorientation_angle < 0            # turning back toward the reachable orientations
+    assert decision.wrt.reorientation_angle > 0            # turning back toward the reachable orientations
     assert "out of reach" in decision.reason

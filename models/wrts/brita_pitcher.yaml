@@ -28,6 +28,7 @@ wrts:
       - {xyz_m: [0, 0, 0.31], rpy_deg: [180, 0, 150]}
   - name: spout_end_touch
     kind: info
+    robots: [floating]   # the far side: out of the WAM's reach (wrt-drake reach)
     description: >-
       The body's spout end (the +u end face, u = (0.866, -0.5)) at z = 0.12, palm first along -u from the
       far side; informs the displacement along the body's long axis (floating hand only).
@@ -63,3 +64,17 @@ wrts:
     waypoints:
       - {xyz_m: [-0.004, 0.002, 0.44], rpy_deg: [180, 0, 60]}
       - {xyz_m: [-0.004, 0.002, 0.36], rpy_deg: [180, 0, 60]}
+  - name: wam_top_touch_fingers_u
+    kind: info
+    robots: [wam]
+    description: >-
+      WAM only: palm down onto the top at the bounding box's centre, the open fingers spread along u_O,
+      then they close on the sides they meet; informs the displacement along u (from the fingers) and
+      across it and the turn (from where the palm lands). A top touch turns with the object about the
+      vertical, which the WAM's wrist follows over the whole high-uncertainty prior, where side touches of
+      one face reach only the turns that keep the face toward the arm.
+    spread_deg: 0
+    preshape_deg: 0
+    waypoints:
+      - {xyz_m: [0, 0, 0.44], rpy_deg: [180, 0, 59.999]}
+      - {xyz_m: [0, 0, 0.28], rpy_deg: [180, 0, 59.999]}

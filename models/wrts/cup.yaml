@@ -25,3 +25,31 @@ wrts:
       - {xyz_m: [0, 0.216, 0.3], rpy_deg: [0, -90, 90]}
       - {xyz_m: [0, 0.216, 0.06], rpy_deg: [0, -90, 90]}
       - {xyz_m: [0, 0.056, 0.06], rpy_deg: [0, -90, 90]}
+  - name: wam_top_touch_fingers_x
+    kind: info
+    robots: [wam]
+    description: >-
+      WAM only: palm down onto the top at the bounding box's centre, the open fingers spread along x_O,
+      then they close on the sides they meet; informs the displacement along x (from the fingers) and
+      across it and the turn (from where the palm lands). A top touch turns with the object about the
+      vertical, which the WAM's wrist follows over the whole high-uncertainty prior, where side touches of
+      one face reach only the turns that keep the face toward the arm.
+    spread_deg: 0
+    preshape_deg: 0
+    waypoints:
+      - {xyz_m: [0, 0, 0.272], rpy_deg: [180, 0, 90]}
+      - {xyz_m: [0, 0, 0.13], rpy_deg: [180, 0, 90]}
+  - name: wam_top_touch_fingers_y
+    kind: info
+    robots: [wam]
+    description: >-
+      WAM only: palm down onto the top at the bounding box's centre, the open fingers spread along y_O,
+      then they close on the sides they meet; informs the displacement along y (from the fingers) and
+      across it and the turn (from where the palm lands). A top touch turns with the object about the
+      vertical, which the WAM's wrist follows over the whole high-uncertainty prior, where side touches of
+      one face reach only the turns that keep the face toward the arm.
+    spread_deg: 0
+    preshape_deg: 0
+    waypoints:
+      - {xyz_m: [0, 0, 0.272], rpy_deg: [180, 0, 180]}
+      - {xyz_m: [0, 0, 0.13], rpy_deg: [180, 0, 180]}

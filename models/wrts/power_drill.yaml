@@ -10,6 +10,7 @@ object: power_drill
 wrts:
   - name: info_1_grip_front_touch
     kind: info
+    robots: [floating]   # the far side: out of the WAM's reach (wrt-drake reach)
     description: >-
       Info WRT 1 (Fig. 3): palm first onto the front of the grip and the trigger from the far side (+x) at
       z = 0.124, descending in front of the chuck and sweeping toward -x under the motor, then the fingers
@@ -59,3 +60,31 @@ wrts:
     waypoints:
       - {xyz_m: [0.026, 0, 0.427], rpy_deg: [180, 0, 180]}
       - {xyz_m: [0.026, 0, 0.307], rpy_deg: [180, 0, 180]}
+  - name: wam_top_touch_fingers_x
+    kind: info
+    robots: [wam]
+    description: >-
+      WAM only: palm down onto the top at the bounding box's centre, the open fingers spread along x_O,
+      then they close on the sides they meet; informs the displacement along x (from the fingers) and
+      across it and the turn (from where the palm lands). A top touch turns with the object about the
+      vertical, which the WAM's wrist follows over the whole high-uncertainty prior, where side touches of
+      one face reach only the turns that keep the face toward the arm.
+    spread_deg: 0
+    preshape_deg: 0
+    waypoints:
+      - {xyz_m: [0.0605, 0, 0.427], rpy_deg: [180, 0, 90]}
+      - {xyz_m: [0.0605, 0, 0.267], rpy_deg: [180, 0, 90]}
+  - name: wam_top_touch_fingers_y
+    kind: info
+    robots: [wam]
+    description: >-
+      WAM only: palm down onto the top at the bounding box's centre, the open fingers spread along y_O,
+      then they close on the sides they meet; informs the displacement along y (from the fingers) and
+      across it and the turn (from where the palm lands). A top touch turns with the object about the
+      vertical, which the WAM's wrist follows over the whole high-uncertainty prior, where side touches of
+      one face reach only the turns that keep the face toward the arm.
+    spread_deg: 0
+    preshape_deg: 0
+    waypoints:
+      - {xyz_m: [0.0605, 0, 0.427], rpy_deg: [180, 0, 180]}
+      - {xyz_m: [0.0605, 0, 0.267], rpy_deg: [180, 0, 180]}
