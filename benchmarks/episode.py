@@ -1,13 +1,26 @@
 """Wall time of whole simulated episodes (the closed loop: station, executor, estimator, decision procedure).
 
-Runs a few fixed trials (floating hand, fixed seeds) with :func:`wrt_drake.experiments.trial.run_trial` after
-one warm-up trial (imports, numba caches), ``--repeats`` times each, and prints the best and median seconds
-per episode and the best seconds per action. With ``--callbacks`` it runs every trial once more with the
-Python callbacks of the Drake systems in :mod:`wrt_drake.systems` timed (exclusive time per system, so the
+Runs a few fixed trials (fixed seeds) with :func:`wrt_drake.experiments.trial.run_trial` after one warm-up trial
+(imports, numba caches), ``--repeats`` times each, and prints the best and median seconds per episode and the
+best seconds per action.
+
+``--robot wam`` runs every trial on the floating hand and on the WAM (the same trial seeds, so the same true pose
+and sensor noise; ``--wam-base X Y Z`` moves the WAM's base) in one process and prints both and the WAM/floating
+ratio per episode and per executed action: the arm may choose other actions than the floating hand (its
+reachability differs), so the ratio per action is the fair one. The WAM's IK cache
+(:mod:`wrt_drake.systems.wam_kinematics`) is emptied before every WAM episode, so each is timed cold, as the
+first episode of a campaign's worker would be.
+
+``--split`` runs every trial once more per robot and attributes the wall time to phases (:class:`PhaseClock`):
+set-up (building the diagram and the decision procedure), IK/path planning, the executor's motions (free, guarded,
+closing, lift, ...; Drake's plant steps and the executor's own Python, by the executor's phase), the belief
+estimator, the decision procedure (without the IK it asks for) and the rest (the runner). With ``--callbacks``
+it times the Python callbacks of the Drake systems in :mod:`wrt_drake.systems` (exclusive time per system, so the
 tactile sensor read inside the executor's update counts for the sensor), and prints their share of the wall
 time; the rest is Drake's C++ (mostly the plant's contact solver) and the runner's own Python.
 
     WRT_DRAKE_CACHE=.cache/wrt_drake python benchmarks/episode.py [--repeats 3] [--callbacks]
+    WRT_DRAKE_CACHE=.cache/wrt_drake python benchmarks/episode.py --robot wam --split [--wam-base -0.55 0 -0.1]
 """
 
 from __future__ import annotations
@@ -35,9 +48,28 @@ EPISODES = (
 WARM_UP = ("power_drill", "high", "open-loop", 1, 2)
 
 
-def trial(obj: str, uncertainty: str, strategy: str, seed: int, pose_seed: int) -> Trial:
-    return Trial(object=obj, uncertainty=uncertainty, strategy=strategy, target_success=0.9, robot="floating",
+def trial(obj: str, uncertainty: str, strategy: str, seed: int, pose_seed: int, robot: str = "floating") -> Trial:
+    return Trial(object=obj, uncertainty=uncertainty, strategy=strategy, target_success=0.9, robot=robot,
                  index=0, seed=seed, pose_seed=pose_seed)
+
+
+def run(spec: tuple, robot: str, wam_base: tuple[float, float, float] | None = None) -> dict:
+    """One trial's record on ``robot``; on the WAM with an empty IK cache and, if given, the base at ``wam_base``
+    (the trial's true pose is drawn from the belief around the nominal pose, so it does not depend on it)."""
+    if robot != "wam":
+        return run_trial(trial(*spec, robot=robot))
+    from wrt_drake.experiments import trial as trial_module
+    from wrt_drake.systems.wam_kinematics import clear_ik_cache
+
+    clear_ik_cache()
+    if wam_base is None:
+        return run_trial(trial(*spec, robot=robot))
+    original = trial_module.base_scenario
+    trial_module.base_scenario = lambda t: original(t).with_changes(wam_base=tuple(wam_base))
+    try:
+        return run_trial(trial(*spec, robot=robot))
+    finally:
+        trial_module.base_scenario = original
 
 
 class CallbackTimer:
@@ -81,28 +113,177 @@ class CallbackTimer:
         return wrapper
 
 
+SETUP, IK, ESTIMATOR, DECISION, OTHER = "set-up", "IK/path planning", "estimator", "decision", "other (runner)"
+FREE, GUARDED = "free motion", "guarded motion"
+#: The executor's phases -> the split's labels (``follow`` is split at the end of its transit: free, then guarded).
+PHASE_LABELS = {"idle": "idle (between actions)", "done": "idle (between actions)", "open": "hand open/preshape",
+                "preshape": "hand open/preshape", "release": "hand open/preshape", "retreat": FREE,
+                "withdraw": FREE, "close": "closing", "squeeze": "closing", "lift": "lift", "hold": "lift",
+                "turn": "turn (re-orientation)"}
+SPLIT_ORDER = (SETUP, IK, FREE, GUARDED, "closing", "lift", "hand open/preshape", "turn (re-orientation)",
+               ESTIMATOR, DECISION, "idle (between actions)", OTHER)
+
+
+class PhaseClock:
+    """Attributes every moment of wall time to one label: the innermost wrapped call running (set-up, IK/path
+    planning, estimator, decision), else the executor's phase at its last control tick (the plant's steps until
+    the next tick run that phase's motion), else ``other``. Installed before the episodes are built (Drake keeps
+    the systems' bound methods)."""
+
+    def __init__(self):
+        self.seconds = defaultdict(float)
+        self._stack: list[str] = []
+        self._background = OTHER
+        self._mark = time.perf_counter()
+        self._transit_end = 0
+        self._originals = []
+
+    def _charge(self):
+        now = time.perf_counter()
+        self.seconds[self._stack[-1] if self._stack else self._background] += now - self._mark
+        self._mark = now
+
+    def _labelled(self, label: str, function):
+        @functools.wraps(function)
+        def wrapper(*args, **kwargs):
+            self._charge()
+            self._stack.append(label)
+            try:
+                return function(*args, **kwargs)
+            finally:
+                self._charge()
+                self._stack.pop()
+        return wrapper
+
+    def _patch(self, owner, name: str, replacement):
+        self._originals.append((owner, name, vars(owner)[name] if name in vars(owner) else getattr(owner, name)))
+        setattr(owner, name, replacement)
+
+    def install(self):
+        from wrt_drake.systems import belief_estimator, closed_loop, decision, kinematics, wam_kinematics
+        from wrt_drake.task import execution_machine
+
+        self._patch(closed_loop, "build_episode_diagram", self._labelled(SETUP, closed_loop.build_episode_diagram))
+        for cls, names in ((kinematics.ArmKinematics, ("plan", "solve_anywhere")),
+                           (kinematics.GantryKinematics, ("plan", "solve")), (wam_kinematics.WamKinematics, ("solve",))):
+            for name in names:
+                self._patch(cls, name, self._labelled(IK, vars(cls)[name]))
+        for cls, label in ((belief_estimator.BeliefEstimatorSystem, ESTIMATOR),
+                           (decision.DecisionProcedureSystem, DECISION)):
+            for name, method in list(vars(cls).items()):
+                if callable(method) and name.startswith("_update"):
+                    self._patch(cls, name, self._labelled(label, method))
+        original_index = execution_machine.transit_end_index
+
+        def transit_end_index(*args):
+            self._transit_end = original_index(*args)
+            return self._transit_end
+        self._patch(execution_machine, "transit_end_index", transit_end_index)
+        advance = execution_machine.ExecutionMachine.advance
+
+        def timed_advance(machine, memory, t, *args):
+            result = advance(machine, memory, t, *args)
+            self._charge()
+            phase = str(result.phase)
+            if phase == "follow":
+                transit_done = t - result.phase_t0 > result.path_t[min(self._transit_end, len(result.path_t) - 1)]
+                self._background = GUARDED if transit_done else FREE
+            else:
+                self._background = PHASE_LABELS.get(phase, phase)
+            return result
+        self._patch(execution_machine.ExecutionMachine, "advance", timed_advance)
+
+    def uninstall(self):
+        for owner, name, original in reversed(self._originals):
+            setattr(owner, name, original)
+        self._originals.clear()
+
+    def episode(self, function, *args):
+        """Run ``function(*args)`` with the clock reading ``other`` outside the episode's own calls."""
+        self._background, self._mark = OTHER, time.perf_counter()
+        try:
+            return function(*args)
+        finally:
+            self._charge()
+            self._background = OTHER
+
+
+def timed_runs(spec: tuple, robot: str, repeats: int, wam_base) -> tuple[list[float], dict]:
+    times, record = [], None
+    for _ in range(repeats):
+        start = time.perf_counter()
+        record = run(spec, robot, wam_base)
+        times.append(time.perf_counter() - start)
+    if record["status"] == "error":
+        raise SystemExit(f"{spec} on the {robot} failed: {record['failure_reason']}")
+    return times, record
+
+
+def print_split(robot: str, wam_base):
+    clock = PhaseClock()
+    clock.install()
+    try:
+        start = time.perf_counter()
+        actions = 0
+        for spec in EPISODES:
+            actions += int(clock.episode(run, spec, robot, wam_base)["actions"])
+        wall = time.perf_counter() - start
+    finally:
+        clock.uninstall()
+    print(f"\nwhere the wall time goes on the {robot} (one run of every episode, {wall:.2f} s, {actions} actions):")
+    labels = [label for label in SPLIT_ORDER if label in clock.seconds]
+    labels += sorted(set(clock.seconds) - set(labels))
+    for label in labels:
+        seconds = clock.seconds[label]
+        print(f"  {label:<26}{seconds:>7.2f} s {100 * seconds / wall:>4.0f}%{seconds / max(actions, 1):>8.3f} s/action")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--callbacks", action="store_true", help="also time the systems' Python callbacks")
+    parser.add_argument("--robot", choices=("floating", "wam"), default="floating",
+                        help="wam: run every episode on the floating hand and on the WAM, and print the ratio")
+    parser.add_argument("--wam-base", type=float, nargs=3, metavar=("X", "Y", "Z"),
+                        help="the WAM's base position (m; default: the scenario's)")
+    parser.add_argument("--split", action="store_true", help="also attribute the wall time to phases")
     args = parser.parse_args()
+    if args.repeats < 1:
+        parser.error(f"--repeats must be at least 1, not {args.repeats}")
+    if args.wam_base is not None and args.robot != "wam":
+        parser.error("--wam-base needs --robot wam")
+    robots = ("floating", "wam") if args.robot == "wam" else ("floating",)
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}")
-    run_trial(trial(*WARM_UP))
-    print(f"{'episode':<34}{'actions':>8}{'best s':>8}{'median s':>10}{'best s/action':>15}")
-    best_total = 0.0
+    if args.wam_base is not None:
+        print(f"WAM base at {tuple(args.wam_base)} m")
+    for robot in robots:
+        run(WARM_UP, robot, args.wam_base)
+    robot_column = f"{'robot':<10}" if len(robots) > 1 else ""
+    print(f"{'episode':<34}{robot_column}{'actions':>8}{'best s':>8}{'median s':>10}{'best s/action':>15}")
+    best_total = defaultdict(float)
+    actions_total = defaultdict(int)
     for spec in EPISODES:
-        times, record = [], None
-        for _ in range(args.repeats):
-            start = time.perf_counter()
-            record = run_trial(trial(*spec))
-            times.append(time.perf_counter() - start)
-        if record["status"] == "error":
-            raise SystemExit(f"{spec} failed: {record['failure_reason']}")
-        actions = max(int(record["actions"]), 1)
-        best_total += min(times)
-        print(f"{' '.join(map(str, spec[:3])):<34}{record['actions']:>8}{min(times):>8.2f}"
-              f"{statistics.median(times):>10.2f}{min(times) / actions:>15.3f}")
-    print(f"{'total (best of each)':<42}{best_total:>8.2f}")
+        for robot in robots:
+            times, record = timed_runs(spec, robot, args.repeats, args.wam_base)
+            actions = max(int(record["actions"]), 1)
+            best_total[robot] += min(times)
+            actions_total[robot] += actions
+            robot_cell = f"{robot:<10}" if len(robots) > 1 else ""
+            print(f"{' '.join(map(str, spec[:3])):<34}{robot_cell}{record['actions']:>8}{min(times):>8.2f}"
+                  f"{statistics.median(times):>10.2f}{min(times) / actions:>15.3f}")
+    for robot in robots:
+        label = f"total (best of each){'' if len(robots) == 1 else ', ' + robot}"
+        width = 42 + len(robot_column)
+        print(f"{label:<{width}}{best_total[robot]:>8.2f}"
+              + ("" if len(robots) == 1 else f"{'':>10}{best_total[robot] / actions_total[robot]:>15.3f}"))
+    if len(robots) > 1:
+        per_episode = best_total["wam"] / best_total["floating"]
+        per_action = (best_total["wam"] / actions_total["wam"]) / (best_total["floating"] / actions_total["floating"])
+        print(f"WAM / floating: {per_episode:.2f}x per episode (total), {per_action:.2f}x per executed action "
+              f"({actions_total['wam']} and {actions_total['floating']} actions)")
+    if args.split:
+        for robot in robots:
+            print_split(robot, args.wam_base)
     if args.callbacks:
         timer = CallbackTimer()
         timer.install()
