@@ -7,7 +7,8 @@ best seconds per action.
 ``--robot wam`` runs every trial on the floating hand and on the WAM (the same trial seeds, so the same true pose
 and sensor noise; ``--wam-base X Y Z`` moves the WAM's base) in one process and prints both and the WAM/floating
 ratio per episode and per executed action: the arm may choose other actions than the floating hand (its
-reachability differs), so the ratio per action is the fair one. The WAM's IK cache
+reachability differs), so the ratio per action is the fair one. It adds :data:`WAM_EPISODES` (one in which the
+WAM finds WRTs out of reach) to the episodes. The WAM's IK cache
 (:mod:`wrt_drake.systems.wam_kinematics`) is emptied before every WAM episode, so each is timed cold, as the
 first episode of a campaign's worker would be.
 
@@ -44,6 +45,10 @@ EPISODES = (
     ("power_drill", "high", "rrg-goal", 1360737008, 89810200),
     ("box", "low", "open-loop", 11, 21),
     ("cup", "high", "rrg-info:2", 16, 26),
+)
+#: With ``--robot wam`` also: an episode in which the WAM finds WRTs out of reach (their IK from many seeds).
+WAM_EPISODES = (
+    ("giant_tea_cup", "high", "rrg-info:2", 21, 31),
 )
 WARM_UP = ("power_drill", "high", "open-loop", 1, 2)
 
@@ -219,13 +224,13 @@ def timed_runs(spec: tuple, robot: str, repeats: int, wam_base) -> tuple[list[fl
     return times, record
 
 
-def print_split(robot: str, wam_base):
+def print_split(robot: str, wam_base, episodes: tuple):
     clock = PhaseClock()
     clock.install()
     try:
         start = time.perf_counter()
         actions = 0
-        for spec in EPISODES:
+        for spec in episodes:
             actions += int(clock.episode(run, spec, robot, wam_base)["actions"])
         wall = time.perf_counter() - start
     finally:
@@ -253,6 +258,7 @@ def main():
     if args.wam_base is not None and args.robot != "wam":
         parser.error("--wam-base needs --robot wam")
     robots = ("floating", "wam") if args.robot == "wam" else ("floating",)
+    episodes = EPISODES + WAM_EPISODES if args.robot == "wam" else EPISODES
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}")
     if args.wam_base is not None:
         print(f"WAM base at {tuple(args.wam_base)} m")
@@ -262,7 +268,7 @@ def main():
     print(f"{'episode':<34}{robot_column}{'actions':>8}{'best s':>8}{'median s':>10}{'best s/action':>15}")
     best_total = defaultdict(float)
     actions_total = defaultdict(int)
-    for spec in EPISODES:
+    for spec in episodes:
         for robot in robots:
             times, record = timed_runs(spec, robot, args.repeats, args.wam_base)
             actions = max(int(record["actions"]), 1)
@@ -283,7 +289,7 @@ def main():
               f"({actions_total['wam']} and {actions_total['floating']} actions)")
     if args.split:
         for robot in robots:
-            print_split(robot, args.wam_base)
+            print_split(robot, args.wam_base, episodes)
     if args.callbacks:
         timer = CallbackTimer()
         timer.install()

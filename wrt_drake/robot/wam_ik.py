@@ -39,7 +39,11 @@ MAX_STEP_RAD = 0.3
 #: but it bounds the step near a singular configuration.
 DAMPING = 1e-3
 #: Steps :func:`solve_dls` takes at most before it gives up.
-MAX_ITERATIONS = 60
+MAX_ITERATIONS = 30
+#: It gives up earlier when ``STALL_STEPS`` steps did not shrink the error ``|e|`` by ``STALL_FACTOR`` (an
+#: unreachable target: the error stops shrinking within a few steps).
+STALL_STEPS = 4
+STALL_FACTOR = 0.9
 
 _DH = np.array([(row.a, math.cos(row.alpha), math.sin(row.alpha), row.d) for row in barrett.WAM_DH])
 
@@ -119,15 +123,19 @@ def solve_dls(chain: WamChain, X_WH: np.ndarray, q_seed: np.ndarray, q_lower: np
               q_upper: np.ndarray) -> np.ndarray | None:
     """Joint angles within ``[q_lower, q_upper]`` putting H at ``X_WH`` (to ``POSITION_EPS_M`` and
     ``ANGLE_EPS_RAD``), reached from ``q_seed`` by damped least-squares steps; None if they do not converge
-    within ``MAX_ITERATIONS`` (see the module docstring)."""
+    within ``MAX_ITERATIONS``, or stall (see ``STALL_STEPS``)."""
     X_WH = np.asarray(X_WH, dtype=float)
     q = np.clip(np.asarray(q_seed, dtype=float), q_lower, q_upper)
     damping = DAMPING * DAMPING * np.eye(6)
+    errors = []
     for _ in range(MAX_ITERATIONS):
         X, J = chain.hand_pose_and_jacobian(q)
         e = pose_error(X_WH, X)
         if e[:3] @ e[:3] < POSITION_EPS_M ** 2 and e[3:] @ e[3:] < ANGLE_EPS_RAD ** 2:
             return q
+        errors.append(math.sqrt(e @ e))
+        if len(errors) > STALL_STEPS and errors[-1] > STALL_FACTOR * errors[-1 - STALL_STEPS]:
+            return None
         dq = J.T @ np.linalg.solve(J @ J.T + damping, e)
         # Hold the joints at a limit that the step pushes further out, and solve again without them.
         held = ((q <= q_lower) & (dq < 0.0)) | ((q >= q_upper) & (dq > 0.0))

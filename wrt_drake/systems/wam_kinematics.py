@@ -15,6 +15,10 @@ InverseKinematics as the fallback, and a cache of both.
    the local steps of least squares can end on another branch of the arm's redundancy than the solution of
    least joint motion (they did for the start configuration), so far seeds go to the optimiser.
 
+:meth:`WamKinematics.solve_anywhere` (the base class's search from ``q_near``, ``q_start`` and seeded-random
+seeds) tries the random seeds by least squares alone: when ``q_near`` and ``q_start`` fail the target is most
+often out of reach, and the optimiser's failures from twelve more seeds cost about 9 ms each.
+
 The cache is shared by every :class:`WamKinematics` of the process (the station's and the decision procedure's
 reachability checks ask for the same poses) and bounded to ``CACHE_SIZE`` entries, least recently used first out.
 """
@@ -123,6 +127,7 @@ class WamKinematics(ArmKinematics):
         self._chain = WamChain(self.X_WB)
         self._drake: DrakeWamIk | None = None      # built on the first fallback
         self._base_key = self.X_WB.tobytes()
+        self._principal_seeds: tuple[np.ndarray, ...] | None = None   # inside solve_anywhere: q_near, q_start
         lower = np.asarray(barrett.WAM_LOWER_LIMITS, dtype=float)
         upper = np.asarray(barrett.WAM_UPPER_LIMITS, dtype=float)
         super().__init__(q_lower=lower, q_upper=upper, v_max=np.asarray(barrett.WAM_VELOCITY_LIMITS, dtype=float),
@@ -157,17 +162,29 @@ class WamKinematics(ArmKinematics):
         docstring for the order: cache, damped least squares, Drake)."""
         X_WH = np.ascontiguousarray(X_WH, dtype=float)
         q_seed = np.ascontiguousarray(q_seed, dtype=float)
-        key = (self._base_key, X_WH.tobytes(), q_seed.tobytes())
+        local_only = self._principal_seeds is not None and not any(
+            np.array_equal(q_seed, seed) for seed in self._principal_seeds)
+        key = (self._base_key, X_WH.tobytes(), q_seed.tobytes(), local_only)
         if key in _IK_CACHE:
             _IK_CACHE.move_to_end(key)
             q = _IK_CACHE[key]
             return None if q is None else q.copy()
         q = None
-        if self._near(X_WH, q_seed):
+        if local_only or self._near(X_WH, q_seed):
             q = solve_dls(self._chain, X_WH, q_seed, self.q_lower, self.q_upper)
-        if q is None:
+        if q is None and not local_only:
             q = self.drake_ik.solve(X_WH, q_seed)
         _IK_CACHE[key] = None if q is None else q.copy()
         if len(_IK_CACHE) > CACHE_SIZE:
             _IK_CACHE.popitem(last=False)
         return q
+
+    def solve_anywhere(self, X_WH: np.ndarray, q_near: np.ndarray, *args, **kwargs) -> np.ndarray | None:
+        """:meth:`ArmKinematics.solve_anywhere`, its seeds other than ``q_near`` and ``q_start`` tried by least
+        squares alone (see the module docstring)."""
+        outer = self._principal_seeds
+        self._principal_seeds = (np.asarray(q_near, dtype=float), self.q_start)
+        try:
+            return super().solve_anywhere(X_WH, q_near, *args, **kwargs)
+        finally:
+            self._principal_seeds = outer
