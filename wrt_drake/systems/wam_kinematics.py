@@ -19,8 +19,9 @@ InverseKinematics as the fallback, and a cache of both.
 seeds) tries the random seeds by least squares alone: when ``q_near`` and ``q_start`` fail the target is most
 often out of reach, and the optimiser's failures from twelve more seeds cost about 9 ms each.
 
-The cache is shared by every :class:`WamKinematics` of the process (the station's and the decision procedure's
+The cache (and the fallback solver) is shared by every :class:`WamKinematics` of the process (the station's and the decision procedure's
 reachability checks ask for the same poses) and bounded to ``CACHE_SIZE`` entries, least recently used first out.
+It is not locked: a process runs one episode at a time (the campaign's workers are processes, one thread each).
 """
 
 from __future__ import annotations
@@ -49,10 +50,11 @@ START_SEEDS = (
 #: A seed whose hand pose is this near the target (m, rad) is solved by damped least squares first.
 NEAR_POSITION_M = 0.05
 NEAR_ANGLE_RAD = 0.25
-#: Entries the IK cache keeps (about 0.2 kB each).
-CACHE_SIZE = 200_000
+#: Entries the IK cache keeps (about 0.5 kB each; a WAM episode asks about 4,000 questions).
+CACHE_SIZE = 50_000
 
 _IK_CACHE: OrderedDict = OrderedDict()
+_DRAKE_IK: dict[bytes, "DrakeWamIk"] = {}   # the fallback solver per base pose
 
 
 def clear_ik_cache():
@@ -148,9 +150,12 @@ class WamKinematics(ArmKinematics):
 
     @property
     def drake_ik(self) -> DrakeWamIk:
-        """The fallback solver (built when first needed: parsing the models takes a tenth of a second)."""
+        """The fallback solver, one per base pose in the process (built when first needed: parsing the models
+        takes a tenth of a second)."""
         if self._drake is None:
-            self._drake = DrakeWamIk(self.X_WB, self.q_lower, self.q_upper)
+            if self._base_key not in _DRAKE_IK:
+                _DRAKE_IK[self._base_key] = DrakeWamIk(self.X_WB, self.q_lower, self.q_upper)
+            self._drake = _DRAKE_IK[self._base_key]
         return self._drake
 
     def _near(self, X_WH: np.ndarray, q_seed: np.ndarray) -> bool:
