@@ -39,20 +39,9 @@ wrts:
       - {xyz_m: [0, 0.2081, 0.4], rpy_deg: [0, -90, 90]}
       - {xyz_m: [0, 0.2081, 0.07], rpy_deg: [0, -90, 90]}
       - {xyz_m: [0, 0.0481, 0.07], rpy_deg: [0, -90, 90]}
-  - name: wam_top_touch_fingers_x
-    kind: info
-    robots: [wam]
-    description: >-
-      WAM only: palm down onto the top at the bounding box's centre, the open fingers spread along x_O,
-      then they close on the sides they meet; informs the displacement along x (from the fingers) and
-      across it and the turn (from where the palm lands). A top touch turns with the object about the
-      vertical, which the WAM's wrist follows over the whole high-uncertainty prior, where side touches of
-      one face reach only the turns that keep the face toward the arm.
-    spread_deg: 0
-    preshape_deg: 0
-    waypoints:
-      - {xyz_m: [0, 0, 0.39], rpy_deg: [180, 0, 90]}
-      - {xyz_m: [0, 0, 0.23], rpy_deg: [180, 0, 90]}
+  # No top touch with the fingers along x here: on this tall, narrow object an open finger lands on the top's
+  # edge before the palm when the estimate is off, and the fingers closing from there knock it over
+  # (measured on the WAM, issue 15); along y the palm lands first.
   - name: wam_top_touch_fingers_y
     kind: info
     robots: [wam]
