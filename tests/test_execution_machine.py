@@ -42,6 +42,7 @@ class HandMadeArm:
         self.v_max = np.full(4, 10.0)
         self.z_min, self.z_max = z_min, z_max
         self.plans = 0
+        self.scenes = []   # the ``scene`` of every plan, in order
 
     @property
     def num_positions(self):
@@ -50,8 +51,9 @@ class HandMadeArm:
     def hand_pose(self, q):
         return poses.transform(poses.rotation_z(q[3]), np.asarray(q[:3], dtype=float))
 
-    def plan(self, X_WH_waypoints, q_from, max_joint_jump=0.35, names=None):
+    def plan(self, X_WH_waypoints, q_from, max_joint_jump=0.35, names=None, scene=None):
         self.plans += 1
+        self.scenes.append(scene)
         path = [np.asarray(q_from, dtype=float)]
         for k, X in enumerate(X_WH_waypoints):
             if not self.z_min <= X[2, 3] <= self.z_max:

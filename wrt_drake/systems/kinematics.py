@@ -10,9 +10,11 @@ Two robot variants share one interface (:class:`ArmKinematics`):
 * :class:`WamKinematics` - the 7-DOF WAM; Drake's ``InverseKinematics`` on a kinematics-only plant,
   solved along a densely sampled Cartesian path, each solve seeded by the last.
 
-``plan(X_WH_waypoints, q_from)`` returns a dense joint path that moves the hand along straight Cartesian
-segments through the waypoints (positions linear, orientations by slerp) or raises :class:`Unreachable`
-naming the waypoint that cannot be reached.
+``plan(X_WH_waypoints, q_from, scene=None)`` returns a dense joint path that moves the hand along straight
+Cartesian segments through the waypoints (positions linear, orientations by slerp) or raises
+:class:`Unreachable` naming the waypoint that cannot be reached. The transit to the first waypoint is a
+straight joint line (:meth:`ArmKinematics.transit_path`); the WAM with a
+:class:`~wrt_drake.systems.transit.TransitPlanner` keeps it clear of the ``scene`` instead.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from wrt_drake import poses
+from wrt_drake.task.execution_machine import TransitScene
 from wrt_drake.task.paths import densify_cartesian
 
 
@@ -72,15 +75,25 @@ class ArmKinematics:
     def within_limits(self, q: np.ndarray, tolerance: float = 1e-6) -> bool:
         return bool(np.all(q >= self.q_lower - tolerance) and np.all(q <= self.q_upper + tolerance))
 
+    def transit_path(self, q_from: np.ndarray, q_first: np.ndarray, scene: TransitScene | None) -> np.ndarray:
+        """The transit from ``q_from`` to the first waypoint's joints ``q_first``: the straight joint line
+        ``q_from + (q_first - q_from) k / n``, ``n = max(1, ceil(max_j |q_first_j - q_from_j| / 0.05))``.
+        ``scene`` is ignored here; a variant that checks collisions (the WAM with a
+        :class:`~wrt_drake.systems.transit.TransitPlanner`) overrides this and may end at another joint
+        solution for the same hand pose. Raises :class:`Unreachable`."""
+        steps = max(1, int(np.ceil(np.max(np.abs(q_first - q_from)) / 0.05)))
+        return np.stack([q_from + (q_first - q_from) * k / steps for k in range(steps + 1)])
+
     def plan(self, X_WH_waypoints: np.ndarray, q_from: np.ndarray, max_joint_jump: float = 0.35,
-             names: list[str] | None = None) -> np.ndarray:
+             names: list[str] | None = None, scene: TransitScene | None = None) -> np.ndarray:
         """Dense joint path from ``q_from`` through the hand waypoints.
 
         The waypoint-to-waypoint segments are straight Cartesian lines (the WRT's guarded approach must
         sweep exactly the space the estimator assumes). The transit from ``q_from`` to the first waypoint is
-        a straight line in joint space. Raises :class:`Unreachable` if a sample has no IK solution within
-        joint limits, or if consecutive samples jump by more than ``max_joint_jump`` rad (an IK branch switch
-        the real arm could not follow).
+        :meth:`transit_path` (a straight line in joint space, unless a variant keeps it clear of ``scene``).
+        Raises :class:`Unreachable` if a sample has no IK solution within joint limits, if consecutive
+        samples jump by more than ``max_joint_jump`` rad (an IK branch switch the real arm could not
+        follow), or if the transit finds no way.
         """
         X_WH_waypoints = np.asarray(X_WH_waypoints)
         label = (lambda k: names[k]) if names else (lambda k: f"waypoint {k}")
@@ -89,8 +102,10 @@ class ArmKinematics:
         if q_first is None or not self.within_limits(q_first):
             raise Unreachable(f"{label(0)} is out of reach: no joint solution for hand position "
                               f"{np.round(X_WH_waypoints[0][:3, 3], 3).tolist()} within the joint limits")
-        steps = max(1, int(np.ceil(np.max(np.abs(q_first - q_from)) / 0.05)))
-        path = [q_from + (q_first - q_from) * k / steps for k in range(steps + 1)]
+        try:
+            path = list(self.transit_path(q_from, q_first, scene))
+        except Unreachable as error:
+            raise Unreachable(f"{label(0)}: {error}") from error
         if len(X_WH_waypoints) > 1:
             samples, towards = densify_cartesian(X_WH_waypoints)
             for X_WH, k in zip(samples[1:], towards[1:]):
@@ -134,8 +149,8 @@ class GantryKinematics(ArmKinematics):
         return np.concatenate([X_WE[:3, 3], angles])
 
     def plan(self, X_WH_waypoints: np.ndarray, q_from: np.ndarray, max_joint_jump: float = 0.35,
-             names: list[str] | None = None) -> np.ndarray:
-        """As :meth:`ArmKinematics.plan`, but the hand turns at a clearance height ``z_c``, the higher of the
+             names: list[str] | None = None, scene: TransitScene | None = None) -> np.ndarray:
+        """As :meth:`ArmKinematics.plan` (``scene`` is ignored: the gantry's transit is fixed), but the hand turns at a clearance height ``z_c``, the higher of the
         hand's height at ``q_from`` and the first waypoint's: the transit rises straight up to ``z_c`` (if the
         first waypoint is higher), moves in joint space to the first waypoint raised to ``z_c``, and goes
         straight down to it (if it is lower). A straight line in the wrist's angles can swing the open fingers

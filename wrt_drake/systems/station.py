@@ -212,15 +212,21 @@ def start_hand_pose(scenario: Scenario) -> np.ndarray:
     return poses.transform(poses.rotation_rpy(np.pi, 0.0, 0.0), np.array([x, y, START_HEIGHT]))
 
 
-def make_kinematics(scenario: Scenario) -> ArmKinematics:
-    """The arm kinematics for the scenario's robot variant, with its start configuration."""
+def make_kinematics(scenario: Scenario, object_spec: ObjectSpec | None = None) -> ArmKinematics:
+    """The arm kinematics for the scenario's robot variant, with its start configuration. For the WAM with
+    an ``object_spec``, transits are kept clear of the table and that object
+    (:class:`~wrt_drake.systems.transit.TransitPlanner`)."""
     if scenario.robot == "floating":
         return GantryKinematics(q_start=GantryKinematics.from_hand_pose(start_hand_pose(scenario)),
                                 position_limit=barrett.GANTRY_PRISMATIC_LIMIT,
                                 angle_limit=barrett.GANTRY_REVOLUTE_LIMIT)
     from wrt_drake.systems.wam_kinematics import WamKinematics
-    return WamKinematics(X_WB=poses.transform(p=np.asarray(scenario.wam_base)),
-                         X_WH_start=start_hand_pose(scenario))
+    kinematics = WamKinematics(X_WB=poses.transform(p=np.asarray(scenario.wam_base)),
+                               X_WH_start=start_hand_pose(scenario))
+    if object_spec is not None:
+        from wrt_drake.systems.transit import TransitPlanner
+        kinematics.transit_planner = TransitPlanner(kinematics, object_spec)
+    return kinematics
 
 
 def _sensor_sites(plant: MultibodyPlant, scene_graph: SceneGraph, hand_instance) -> list[SensorSite]:
@@ -281,7 +287,7 @@ def build_station(scenario: Scenario, object_spec: ObjectSpec | None = None) -> 
     plant.Finalize()
     _filter_robot_self_collisions(plant, scene_graph, [arm, hand])
 
-    kinematics = make_kinematics(scenario)
+    kinematics = make_kinematics(scenario, spec)
     X_WO_true = poses.planar_pose_matrix(*scenario.true_planar_pose())
     plant.SetDefaultFloatingBaseBodyPose(object_body, RigidTransform(X_WO_true))
     for name, q in zip(arm_joints, kinematics.q_start):

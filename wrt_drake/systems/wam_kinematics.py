@@ -4,6 +4,10 @@ The IK runs on a kinematics-only MultibodyPlant (WAM + hand welded at the flange
 same model files the station simulates. Each solve asks for the hand frame H at a target pose (position
 within 1 mm, orientation within 0.01 rad), seeded by the previous solution, and keeps the solution with the
 smallest joint motion; joint limits are the model's.
+
+With a :class:`~wrt_drake.systems.transit.TransitPlanner` attached (``transit_planner``), a ``plan`` given a
+``scene`` keeps the transit to the first waypoint clear of the table and the object
+(:meth:`WamKinematics.transit_path`); without one, or without a scene, it is the straight joint line.
 """
 
 from __future__ import annotations
@@ -30,6 +34,9 @@ START_SEEDS = (
 
 class WamKinematics(ArmKinematics):
     """The 7-DOF WAM carrying the hand; ``X_WB`` is the base pose in world."""
+
+    #: The collision-checked transit planner (:class:`wrt_drake.systems.transit.TransitPlanner`), or None.
+    transit_planner = None
 
     def __init__(self, X_WB: np.ndarray, X_WH_start: np.ndarray):
         self.X_WB = np.asarray(X_WB, dtype=float)
@@ -59,6 +66,13 @@ class WamKinematics(ArmKinematics):
             raise Unreachable(f"the WAM at base {self.X_WB[:3, 3].tolist()} cannot reach the start pose "
                               f"{np.round(X_WH_start[:3, 3], 3).tolist()}")
         self.q_start = q_start
+
+    def transit_path(self, q_from: np.ndarray, q_first: np.ndarray, scene) -> np.ndarray:
+        """The straight joint line without a planner or a scene; else the planner's collision-free transit
+        (which may end at another joint solution for the first waypoint's hand pose)."""
+        if scene is None or self.transit_planner is None:
+            return super().transit_path(q_from, q_first, scene)
+        return self.transit_planner.transit(q_from, q_first, scene)
 
     def hand_pose(self, q: np.ndarray) -> np.ndarray:
         """``X_WH = X_WB @ X_BH(q)`` from the DH chain (tested equal to Drake's FK of the model)."""

@@ -146,6 +146,27 @@ class ActionRequest:
 
 
 @dataclass(frozen=True)
+class TransitScene:
+    """What an unguarded move of the arm (a transit) must keep clear of: the object at its assumed pose
+    ``X_WO`` (4x4), with the hand's joints held at ``hand_command`` (``[spread, f1, f2, f3]``, rad) during
+    the move. A planner that cannot check collisions (the floating hand's gantry) ignores it."""
+
+    X_WO: np.ndarray
+    hand_command: np.ndarray
+
+
+def turned_object_pose(X_WO: np.ndarray, angle: float, p_pivot: np.ndarray) -> np.ndarray:
+    """The object pose after a re-orientation turns it by ``angle`` (rad) about the vertical through the
+    point ``p_pivot`` (its x, y are used): ``X_WO' = T(p) Rz(angle) T(-p) X_WO``."""
+    p = np.array([p_pivot[0], p_pivot[1], 0.0])
+    R = poses.rotation_z(angle)
+    X = np.asarray(X_WO, dtype=float).copy()
+    X[:3, :3] = R @ X[:3, :3]
+    X[:3, 3] = p + R @ (X[:3, 3] - p)
+    return X
+
+
+@dataclass(frozen=True)
 class ExecutionResult:
     """The outcome of one request: ``status`` is ``"done"`` or ``"unreachable"``; ``t_start``, ``t_end``:
     when the request was accepted and finished (s, simulated or hardware time)."""
@@ -200,7 +221,9 @@ class ArmPlanner(Protocol):
     (:class:`wrt_drake.systems.kinematics.ArmKinematics` provides it).
 
     ``plan`` returns a dense joint path from ``q_from`` through the hand waypoints, or raises the exception
-    given to :class:`ExecutionMachine` as ``unreachable``."""
+    given to :class:`ExecutionMachine` as ``unreachable``. With a ``scene``, a planner that can check
+    collisions keeps the transit (``q_from`` to the first waypoint) clear of it; the straight Cartesian
+    segments after the first waypoint are never changed."""
 
     q_start: np.ndarray
     v_max: np.ndarray
@@ -208,7 +231,7 @@ class ArmPlanner(Protocol):
     def hand_pose(self, q: np.ndarray) -> np.ndarray: ...
 
     def plan(self, X_WH_waypoints: np.ndarray, q_from: np.ndarray, max_joint_jump: float = ...,
-             names: list[str] | None = None) -> np.ndarray: ...
+             names: list[str] | None = None, scene: TransitScene | None = None) -> np.ndarray: ...
 
 
 # ------------------------------------------------------------------------------------------- memory
@@ -357,12 +380,14 @@ class ExecutionMachine:
             self._begin_preshape(memory, t)
 
     def _retreat_path(self, memory: ExecutorMemory, arm_q: np.ndarray) -> np.ndarray:
-        """Back out along the path the arm came in on, else straight (Cartesian) to the start, else a
-        straight joint-space line."""
+        """Back out along the path the arm came in on, else a transit to the start kept clear of the
+        request's object pose with the fingers open (the planner's), else a straight joint-space line."""
         if memory.path_back is not None and np.max(np.abs(memory.path_back[0] - arm_q)) < PATH_BACK_MATCH_RAD:
             return memory.path_back
+        open_hand = np.array([memory.hand_cmd[0], 0.0, 0.0, 0.0])
         try:
-            return self._kin.plan(self._kin.hand_pose(self._kin.q_start)[None], arm_q)
+            return self._kin.plan(self._kin.hand_pose(self._kin.q_start)[None], arm_q,
+                                  scene=TransitScene(memory.request.X_WO, open_hand))
         except self._unreachable:
             return np.stack([arm_q, self._kin.q_start])
 
@@ -447,7 +472,8 @@ class ExecutionMachine:
         wrt, X_WO = memory.request.wrt, memory.request.X_WO
         try:
             q_path = self._kin.plan(wrt.instantiate(X_WO), self._kin.q_start,
-                                    names=[f"{wrt.name} waypoint {k}" for k in range(len(wrt.X_OH))])
+                                    names=[f"{wrt.name} waypoint {k}" for k in range(len(wrt.X_OH))],
+                                    scene=TransitScene(X_WO, memory.hand_cmd.copy()))
         except self._unreachable as error:
             self._finish(memory, t, STATUS_UNREACHABLE, message=f"WRT {wrt.name!r} is unreachable: {error}")
             return
@@ -602,14 +628,18 @@ class ExecutionMachine:
             self._enter(memory, Phase.RELEASE, t)
 
     def _release(self, memory, t, arm_q, hand_q, tactile):
-        """``release``: after ``turn``, the fingers open (as in ``open``); once open, a straight move up by
-        :data:`REORIENT_WITHDRAW_M` is planned (standing still if unreachable) and ``withdraw`` begins."""
+        """``release``: after ``turn``, the fingers open (as in ``open``); once open, a move up by
+        :data:`REORIENT_WITHDRAW_M` is planned, kept clear of the object where the turn left it
+        (:func:`turned_object_pose` about the hand's vertical; standing still if unreachable), and
+        ``withdraw`` begins."""
         if not self._open_fingers(memory, t, hand_q):
             return
         away = self._kin.hand_pose(arm_q)
+        X_WO_turned = turned_object_pose(memory.request.X_WO, memory.request.wrt.reorientation_angle, away[:3, 3])
         away[2, 3] += REORIENT_WITHDRAW_M
+        scene = TransitScene(X_WO_turned, np.array([memory.hand_cmd[0], 0.0, 0.0, 0.0]))
         try:
-            q_path = self._kin.plan(away[None], arm_q)
+            q_path = self._kin.plan(away[None], arm_q, scene=scene)
         except self._unreachable:
             q_path = np.stack([arm_q, arm_q])
         memory.path_q, memory.path_t = self._timed(q_path, self._config.approach_speed_m_s)
