@@ -390,3 +390,37 @@ def test_a_step_returns_a_new_memory_and_leaves_the_given_one_alone():
     assert after is not before and after.phase == Phase.FOLLOW and after.handled_id == 0
     assert before.phase == Phase.IDLE and before.handled_id == -1
     assert all(vars(before)[name] is value for name, value in fields.items())
+
+
+# ------------------------------------------------------------------------------------ transit scenes
+def test_a_turned_object_pose_turns_about_the_vertical_through_the_pivot():
+    X_WO = poses.transform(poses.rotation_z(0.3), np.array([0.1, 0.0, 0.0]))
+    X = em.turned_object_pose(X_WO, np.pi / 2, np.array([0.1, 0.1, 0.25]))
+    # (0.1, 0) is 0.1 m in -y of the pivot (0.1, 0.1); a quarter turn puts it 0.1 m in +x of it.
+    assert X[:3, 3] == pytest.approx([0.2, 0.1, 0.0])
+    assert poses.rotation_angle_between(X[:3, :3], poses.rotation_z(0.3 + np.pi / 2)) == pytest.approx(0.0, abs=1e-12)
+
+
+def test_each_transit_is_planned_with_the_object_pose_and_hand_it_must_keep_clear_of():
+    arm = HandMadeArm()
+    run = Run(ExecutionMachine(arm, CONFIG, unreachable=OutOfReach))
+    wrt = WorldRelativeTrajectory(name="turn", kind=REORIENT, X_OH=top_down().X_OH, spread=0.4,
+                                  preshape_inner=0.2, reorientation_angle=0.5)
+    X_WO = poses.transform(p=np.array([0.03, -0.02, 0.0]))
+    first = ActionRequest(request_id=0, wrt=wrt, X_WO=X_WO)
+    run.until(finished(0), first, tactile=fingers_touch_above(1.0))
+    X_WO_next = poses.transform(p=np.array([0.01, 0.0, 0.0]))
+    run.until(lambda m: m.phase == Phase.FOLLOW, ActionRequest(request_id=1, wrt=top_down(), X_WO=X_WO_next),
+              tactile=fingers_touch_above(1.0))
+    # The plans in order: transit + guarded move, turn, withdraw, retreat (no executed path to reverse after
+    # the withdraw), the next transit.
+    approach, turn, withdraw, retreat, approach_next = arm.scenes
+    assert np.array_equal(approach.X_WO, X_WO) and approach.hand_command == pytest.approx([0.4, 0.2, 0.2, 0.2])
+    assert turn is None                                          # the hand holds the object: nothing to avoid
+    # The withdraw avoids the object where the turn left it: turned by 0.5 rad about the vertical through
+    # the hand, which grasped it over its origin (so the origin stays put), the fingers open.
+    assert withdraw.X_WO[:3, 3] == pytest.approx([0.03, -0.02, 0.0], abs=1e-9)
+    assert poses.rotation_angle_between(withdraw.X_WO[:3, :3], poses.rotation_z(0.5)) == pytest.approx(0.0, abs=1e-6)
+    assert withdraw.hand_command == pytest.approx([0.4, 0.0, 0.0, 0.0])
+    assert np.array_equal(retreat.X_WO, X_WO_next) and retreat.hand_command == pytest.approx([0.4, 0.0, 0.0, 0.0])
+    assert np.array_equal(approach_next.X_WO, X_WO_next) and approach_next.hand_command == pytest.approx([0, 0, 0, 0])

@@ -20,8 +20,8 @@ robot with itself (as in the simulated station) and the environment (table, WAM 
 :meth:`TransitPlanner.transit` returns, for ``q_from -> q_to``:
 
 1. the *lead-out*, when ``q_from`` is not clear (the hand beside the object it just let go of): the hand
-   rises straight up in steps of :data:`RISE_STEP_M`, no sample penetrating anything, until clear (at most
-   :data:`MAX_RISE_M`);
+   rises straight up in steps of :data:`RISE_STEP_M`, no sample deeper in anything than where it began,
+   until clear (at most :data:`MAX_RISE_M`); this rise is the one part of a transit inside the margin;
 2. the straight joint line to ``q_to`` when its edge is clear (the same samples as the unchecked transit);
 3. else a path through via configurations, each found by ``InverseKinematics`` with
    ``AddMinimumDistanceLowerBoundConstraint(TRANSIT_MARGIN_M + VIA_EXTRA_CLEARANCE_M)`` at a clearance
@@ -30,7 +30,8 @@ robot with itself (as in the simulated station) and the environment (table, WAM 
    all three (:meth:`TransitPlanner.via_routes`); every edge checked;
 4. else :class:`~wrt_drake.systems.kinematics.Unreachable`, saying that no collision-free transit was found.
 
-``q_to`` itself must be clear (WRTs are written with stand-offs): when it is not, a clear IK solution for the
+A transit to the start configuration's hand pose ends at the start configuration itself. ``q_to`` must be
+clear (WRTs are written with stand-offs): when it is not, a clear IK solution for the
 same hand pose is sought near it (the hand where the WRT puts it, the arm's links moved off the table or
 the object), else the transit is :class:`~wrt_drake.systems.kinematics.Unreachable`.
 """
@@ -44,6 +45,7 @@ from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.planning import CollisionCheckerParams, RobotDiagramBuilder, SceneGraphCollisionChecker
 from pydrake.solvers import Solve
 
+from wrt_drake.poses import rotation_angle
 from wrt_drake.objects.geometry import ObjectGeometry, object_geometry
 from wrt_drake.objects.sdformat import object_sdf
 from wrt_drake.objects.spec import ObjectSpec
@@ -78,11 +80,21 @@ a metre from the shoulder, this is about 2 cm, the margin."""
 PATH_STEP_RAD = 0.05
 """Largest step of any joint between two samples of a returned path (rad), as in the unchecked transit."""
 
+START_POSE_TOLERANCE_M = 0.005
+"""A transit target this close to the start configuration's hand position (m) and ... """
+
+START_POSE_TOLERANCE_RAD = 0.03
+"""... orientation (rad) is the start pose (a few times the IK's tolerances): the transit ends at the start
+configuration itself."""
+
 RISE_STEP_M = 0.01
 """Step of the lead-out's straight rise (m)."""
 
 MAX_RISE_M = 0.30
 """Highest the lead-out rises looking for a clear configuration (m)."""
+
+RISE_PENETRATION_TOLERANCE_M = 0.001
+"""How much deeper than where it began a sample of the lead-out may be (m): numerical slack, not a licence."""
 
 MAX_RISE_JOINT_STEP_RAD = 0.35
 """Largest joint change between two samples of the lead-out (rad): more is an IK branch switch."""
@@ -218,23 +230,25 @@ class TransitPlanner:
     # ------------------------------------------------------------------------------------------ transit
     def lead_out(self, q_from: np.ndarray, scene: TransitScene) -> np.ndarray:
         """``[q_from]`` when it is clear; else the straight rise of the hand (steps of :data:`RISE_STEP_M`,
-        each IK seeded by the last) up to the first clear sample, no sample penetrating anything. Raises
-        :class:`Unreachable` when the rise penetrates, switches IK branch, or finds nothing clear below
-        :data:`MAX_RISE_M`."""
+        each IK seeded by the last) up to the first clear sample, no sample deeper in the object or the
+        table than ``q_from`` is (``clearance >= min(clearance(q_from), 0) -``
+        :data:`RISE_PENETRATION_TOLERANCE_M`). Raises :class:`Unreachable` when the rise would push in
+        deeper, switches IK branch, or finds nothing clear below :data:`MAX_RISE_M`."""
         q_from = np.asarray(q_from, dtype=float)
         path = [q_from]
         if self.is_clear(q_from, scene):
             return np.stack(path)
         X_WH = self._kin.hand_pose(q_from).copy()
+        deepest = min(self.clearance(q_from, scene), 0.0) - RISE_PENETRATION_TOLERANCE_M
         for _ in range(int(round(MAX_RISE_M / RISE_STEP_M))):
             X_WH[2, 3] += RISE_STEP_M
             q = self._kin.solve(X_WH, path[-1])
             if q is None or np.max(np.abs(q - path[-1])) > MAX_RISE_JOINT_STEP_RAD:
                 raise Unreachable(f"the hand cannot rise straight up from {np.round(X_WH[:3, 3], 3).tolist()} "
                                   "to get clear of the object")
-            if self.clearance(q, scene) <= 0.0:
-                raise Unreachable("rising straight up, the arm would hit the object or the table at hand "
-                                  f"position {np.round(X_WH[:3, 3], 3).tolist()}")
+            if self.clearance(q, scene) < deepest:
+                raise Unreachable("rising straight up, the arm would push into the object or the table at "
+                                  f"hand position {np.round(X_WH[:3, 3], 3).tolist()}")
             path.append(q)
             if self.is_clear(q, scene):
                 return np.stack(path)
@@ -253,6 +267,16 @@ class TransitPlanner:
             raise Unreachable(f"the hand pose at {np.round(X_WH[:3, 3], 3).tolist()} cannot be reached with the "
                               f"arm and the hand {self.margin_m * 100:.0f} cm clear of the object and the table")
         return q
+
+    def _start_if_start_pose(self, q_to: np.ndarray) -> np.ndarray:
+        """``kinematics.q_start`` when ``q_to`` puts the hand where the start configuration does (within
+        :data:`START_POSE_TOLERANCE_M` and :data:`START_POSE_TOLERANCE_RAD`), else ``q_to``: a transit back to the start pose ends at the start configuration
+        itself, not at another IK solution for the same pose that the executor would then leave with an
+        unplanned jump when it commands the start configuration."""
+        X_to, X_start = self._kin.hand_pose(q_to), self._kin.hand_pose(self._kin.q_start)
+        same = (np.linalg.norm(X_to[:3, 3] - X_start[:3, 3]) < START_POSE_TOLERANCE_M
+                and rotation_angle(X_to[:3, :3].T @ X_start[:3, :3]) < START_POSE_TOLERANCE_RAD)
+        return np.asarray(self._kin.q_start, dtype=float) if same else q_to
 
     def via_routes(self, q_from: np.ndarray, q_to: np.ndarray, scene: TransitScene):
         """The candidate node lists ``[q_from, vias..., q_to]``, the straight line first, then for each
@@ -282,14 +306,17 @@ class TransitPlanner:
 
     def transit(self, q_from: np.ndarray, q_to: np.ndarray, scene: TransitScene) -> np.ndarray:
         """A dense joint path from ``q_from`` that ends at a clear configuration for ``q_to``'s hand pose
-        (``q_to`` itself when it is clear), every edge clear of the table and the object by the margin
+        (``q_to`` itself when it is clear; the start configuration for the start pose), every edge clear of the table and the object by the margin
         except the lead-out's rise (see the module docstring). Raises :class:`Unreachable`."""
         lead = self.lead_out(q_from, scene)
-        target = self.clear_target(q_to, scene)
+        target = self.clear_target(self._start_if_start_pose(q_to), scene)
         for nodes in self.via_routes(lead[-1], target, scene):
             if all(self.is_edge_clear(a, b, scene) for a, b in zip(nodes[:-1], nodes[1:])):
                 legs = [straight_joint_line(a, b) for a, b in zip(nodes[:-1], nodes[1:])]
-                return np.concatenate([lead] + [leg[1:] for leg in legs])
+                path = np.concatenate([lead] + [leg[1:] for leg in legs])
+                if len(lead) > 1 or len(nodes) > 2 or target is not q_to:
+                    path[-1] = target   # exactly, not the interpolation's rounding of it
+                return path
         X_to = self._kin.hand_pose(target)[:3, 3]
         raise Unreachable(f"no collision-free transit was found to hand position {np.round(X_to, 3).tolist()}: "
                           f"the straight joint line and every route over the object ({len(VIA_HEIGHTS_M)} "
