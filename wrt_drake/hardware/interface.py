@@ -227,7 +227,7 @@ def build_hardware_station(scenario: Scenario, object_spec: ObjectSpec | None = 
         raise ValueError("the simulated robot must be on the hardware station's LCM bus (the same DrakeLcm)")
     config = scenario.lcm_interface
     driver = simulated_robot
-    kinematics = make_kinematics(scenario)
+    kinematics = make_kinematics(scenario, spec)
     n = kinematics.num_positions
 
     builder = DiagramBuilder()

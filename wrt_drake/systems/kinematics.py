@@ -150,8 +150,9 @@ class GantryKinematics(ArmKinematics):
 
     def plan(self, X_WH_waypoints: np.ndarray, q_from: np.ndarray, max_joint_jump: float = 0.35,
              names: list[str] | None = None, scene: TransitScene | None = None) -> np.ndarray:
-        """As :meth:`ArmKinematics.plan` (``scene`` is ignored: the gantry's transit is fixed), but the hand turns at a clearance height ``z_c``, the higher of the
-        hand's height at ``q_from`` and the first waypoint's: the transit rises straight up to ``z_c`` (if the
+        """As :meth:`ArmKinematics.plan` (``scene`` is ignored: the gantry's transit is fixed), but the hand
+        turns at a clearance height ``z_c``, the higher of the hand's height at ``q_from`` and the first
+        waypoint's: the transit rises straight up to ``z_c`` (if the
         first waypoint is higher), moves in joint space to the first waypoint raised to ``z_c``, and goes
         straight down to it (if it is lower). A straight line in the wrist's angles can swing the open fingers
         through the space beside the object (it did for the drill turned by 40 deg or more, and the cooler

@@ -118,8 +118,8 @@ def object_top_z(geometry: ObjectGeometry, X_WO: np.ndarray) -> float:
 class TransitPlanner:
     """Collision-checked transits for ``kinematics`` (a 7-DOF WAM, base ``kinematics.X_WB``) near one object.
 
-    Built once per object (about 0.4 s); :meth:`transit` and :meth:`is_clear` take the object's assumed
-    pose and the hand's command per call (a :class:`TransitScene`)."""
+    Built once per object (0.15 to 0.45 s measured); :meth:`transit` and :meth:`is_clear` take the
+    object's assumed pose and the hand's command per call (a :class:`TransitScene`)."""
 
     def __init__(self, kinematics: ArmKinematics, object_spec: ObjectSpec, margin_m: float = TRANSIT_MARGIN_M,
                  geometry: ObjectGeometry | None = None):
@@ -195,7 +195,8 @@ class TransitPlanner:
 
     # --------------------------------------------------------------------------------------------- IK
     def solve_clear(self, X_WH: np.ndarray, q_near: np.ndarray, scene: TransitScene,
-                    position_tolerance_m: float = 1e-3, orientation_tolerance_rad: float = 0.01) -> np.ndarray | None:
+                    position_tolerance_m: float = 1e-3,
+                    orientation_tolerance_rad: float = 0.01) -> np.ndarray | None:
         """Arm joints putting the hand at ``X_WH`` (within the tolerances) with every robot geometry at least
         ``margin + VIA_EXTRA_CLEARANCE_M`` from the table and the object, nearest ``q_near``
         (``min |q - q_near|^2``); None when the solver finds none or the result is not clear."""
@@ -270,9 +271,10 @@ class TransitPlanner:
 
     def _start_if_start_pose(self, q_to: np.ndarray) -> np.ndarray:
         """``kinematics.q_start`` when ``q_to`` puts the hand where the start configuration does (within
-        :data:`START_POSE_TOLERANCE_M` and :data:`START_POSE_TOLERANCE_RAD`), else ``q_to``: a transit back to the start pose ends at the start configuration
-        itself, not at another IK solution for the same pose that the executor would then leave with an
-        unplanned jump when it commands the start configuration."""
+        :data:`START_POSE_TOLERANCE_M` and :data:`START_POSE_TOLERANCE_RAD`), else ``q_to``: a transit
+        back to the start pose ends at the start configuration itself, not at another IK solution for the
+        same pose that the executor would then leave with an unplanned jump when it commands the start
+        configuration."""
         X_to, X_start = self._kin.hand_pose(q_to), self._kin.hand_pose(self._kin.q_start)
         same = (np.linalg.norm(X_to[:3, 3] - X_start[:3, 3]) < START_POSE_TOLERANCE_M
                 and rotation_angle(X_to[:3, :3].T @ X_start[:3, :3]) < START_POSE_TOLERANCE_RAD)
@@ -306,8 +308,9 @@ class TransitPlanner:
 
     def transit(self, q_from: np.ndarray, q_to: np.ndarray, scene: TransitScene) -> np.ndarray:
         """A dense joint path from ``q_from`` that ends at a clear configuration for ``q_to``'s hand pose
-        (``q_to`` itself when it is clear; the start configuration for the start pose), every edge clear of the table and the object by the margin
-        except the lead-out's rise (see the module docstring). Raises :class:`Unreachable`."""
+        (``q_to`` itself when it is clear; the start configuration for the start pose), every edge clear
+        of the table and the object by the margin except the lead-out's rise (see the module docstring).
+        Raises :class:`Unreachable`."""
         lead = self.lead_out(q_from, scene)
         target = self.clear_target(self._start_if_start_pose(q_to), scene)
         for nodes in self.via_routes(lead[-1], target, scene):
