@@ -95,9 +95,10 @@ def test_the_planner_changes_only_the_transit_not_the_guarded_segments(cooler_wa
     assert np.allclose(guarded_planned, guarded_unchecked, rtol=0.0, atol=1e-9)   # IK seeds equal up to rounding
 
 
-def test_a_clear_straight_transit_is_returned_unchanged(cooler_wam):
-    kinematics, wrts = cooler_wam
-    wrt = wrts["goal"]
+def test_a_clear_straight_transit_is_returned_unchanged():
+    spec = load_object("box")     # low and far from the start pose: the straight line to its top grasp is clear
+    kinematics = make_kinematics(scenario_from_dict({"robot": "wam"}), spec)
+    wrt = wrt_set(spec, robot="wam")[0]
     scene = preshape_scene(wrt, COOLER_POSE)
     X_WH = wrt.instantiate(COOLER_POSE)
     q_first = kinematics.solve_anywhere(X_WH[0], kinematics.q_start)
@@ -130,8 +131,8 @@ def test_no_collision_free_transit_is_unreachable_and_says_so(tmp_path):
     (tmp_path / "post.yaml").write_text(POST_YAML)
     kinematics = make_kinematics(scenario_from_dict({"robot": "wam"}), load_object(tmp_path / "post.yaml"))
     planner = kinematics.transit_planner
-    scene = TransitScene(poses.planar_pose_matrix(-0.15, 0.0, 0.0), np.zeros(4))
-    X_WH = poses.transform(poses.rotation_rpy(np.pi, 0.0, 0.0), np.array([0.05, 0.0, 0.3]))   # beyond the post
+    scene = TransitScene(poses.planar_pose_matrix(-0.05, 0.1, 0.0), np.zeros(4))
+    X_WH = poses.transform(poses.rotation_rpy(np.pi, 0.0, 0.0), np.array([0.15, 0.0, 0.3]))   # beyond the post
     q_to = kinematics.solve_anywhere(X_WH, kinematics.q_start)
     assert planner.is_clear(kinematics.q_start, scene) and planner.is_clear(q_to, scene)
     assert not planner.is_edge_clear(kinematics.q_start, q_to, scene)

@@ -71,29 +71,34 @@ def object_wrts(spec, geometry, robot: str = "floating") -> list:
     return wrt_set(spec, geometry, robot)
 
 
-def wrt_feasibility(scenario: Scenario):
+def wrt_feasibility(scenario: Scenario, object_spec=None):
     """``feasible(wrt, w_hat)``: whether the arm can execute ``wrt`` instantiated at ``w_hat``, the way the
-    executor will: Drake IK along its whole path from the start configuration (and, for the goal WRT, the lift
-    after it). Cached per WRT, millimetre and centiradian. None for the floating hand, which reaches every WRT."""
+    executor will: IK along its whole path from the start configuration (and, for the goal WRT, the lift
+    after it), and with ``object_spec`` a transit clear of the table and the object at ``w_hat``
+    (:class:`~wrt_drake.systems.transit.TransitPlanner`). Cached per WRT, millimetre and centiradian. None for
+    the floating hand, which reaches every WRT."""
     if scenario.robot != "wam":
         return None
     from wrt_drake.systems.kinematics import Unreachable
     from wrt_drake.systems.station import make_kinematics
+    from wrt_drake.task.execution_machine import TransitScene
 
-    kinematics = make_kinematics(scenario)
+    kinematics = make_kinematics(scenario, object_spec)
     lift_m = scenario.execution.lift_height_m
     cache: dict = {}
 
     def feasible(wrt, w_hat) -> bool:
         key = (wrt.name, *np.round(np.asarray(w_hat, dtype=float) * [1000, 1000, 100]).astype(int))
         if key not in cache:
-            waypoints = wrt.instantiate(poses.planar_pose_matrix(*w_hat))
+            X_WO = poses.planar_pose_matrix(*w_hat)
+            waypoints = wrt.instantiate(X_WO)
+            scene = TransitScene(X_WO, np.array([wrt.spread] + [wrt.preshape_inner] * 3))
             if wrt.kind == "goal":
                 lift = waypoints[-1].copy()
                 lift[2, 3] += lift_m
                 waypoints = np.concatenate([waypoints, lift[None]])
             try:
-                kinematics.plan(waypoints, kinematics.q_start)
+                kinematics.plan(waypoints, kinematics.q_start, scene=scene)
                 cache[key] = True
             except Unreachable:
                 cache[key] = False
@@ -102,9 +107,9 @@ def wrt_feasibility(scenario: Scenario):
     return feasible
 
 
-def goal_feasibility(scenario: Scenario, goal):
+def goal_feasibility(scenario: Scenario, goal, object_spec=None):
     """``feasible(w_hat)``: :func:`wrt_feasibility` of the goal WRT; None for the floating hand."""
-    feasible = wrt_feasibility(scenario)
+    feasible = wrt_feasibility(scenario, object_spec)
     return None if feasible is None else (lambda w_hat: feasible(goal, w_hat))
 
 
@@ -123,7 +128,7 @@ def make_procedure(policy: str, spec, target_success: float, depth: int = 2, est
     if policy in ("rrg-info", "rrg-info-entropy"):
         # Re-orientation WRTs make a goal WRT the arm cannot reach feasible: they are searched over only
         # when reachability is modelled (the WAM); the floating hand reaches every goal grasp.
-        wrt_feasible = wrt_feasibility(scenario) if scenario is not None else None
+        wrt_feasible = wrt_feasibility(scenario, spec) if scenario is not None else None
         feasible = None if wrt_feasible is None else (lambda w_hat: wrt_feasible(goal, w_hat))
         robot = scenario.robot if scenario is not None else "floating"
         wrts = [w for w in object_wrts(spec, object_geometry(spec), robot) if feasible is not None or w.kind != "reorient"]

@@ -54,7 +54,7 @@ from wrt_drake.scenario import TABLE_CENTRE_XY_M, TABLE_SIZE_M
 from wrt_drake.systems.kinematics import ArmKinematics, Unreachable
 from wrt_drake.task.execution_machine import TransitScene
 
-TRANSIT_MARGIN_M = 0.02
+TRANSIT_MARGIN_M = 0.05
 """Padding between every robot geometry and the table or the object during a transit (m)."""
 
 VIA_EXTRA_CLEARANCE_M = 0.01
