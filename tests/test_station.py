@@ -130,20 +130,22 @@ def _reorientation_cases():
     from wrt_drake.task.wrt import REORIENT
     from wrt_drake.task.wrt_library import wrt_set
 
-    for obj in ("power_drill", "brita_pitcher"):
-        for wrt in wrt_set(load_object(obj)):
-            if wrt.kind == REORIENT:
-                yield obj, wrt.name
+    for robot in ("floating", "wam"):
+        for obj in ("power_drill", "brita_pitcher"):
+            for wrt in wrt_set(load_object(obj), robot=robot):
+                if wrt.kind == REORIENT:
+                    yield robot, obj, wrt.name
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("robot", ["floating", "wam"])
-@pytest.mark.parametrize("obj, wrt_name", list(_reorientation_cases()))
+@pytest.mark.parametrize("robot, obj, wrt_name", list(_reorientation_cases()))
 def test_a_reorientation_wrt_turns_the_object_by_its_angle(robot, obj, wrt_name):
+    """Each robot's own re-orientation WRTs (the WAM's reach their grasp from higher up)."""
     from wrt_drake.task.wrt_library import wrt_set
 
     runner = StationRunner(_scenario(robot, obj))
-    wrt = next(w for w in wrt_set(runner.station.object_spec, runner.station.object_geometry) if w.name == wrt_name)
+    wrt = next(w for w in wrt_set(runner.station.object_spec, runner.station.object_geometry, robot)
+               if w.name == wrt_name)
     run = runner.execute(wrt, runner.station.X_WO_nominal, lift=False)
     assert run.status == "done", run.message
     before, after = (poses.planar_pose_from_matrix(X) for X in (run.X_WO_before, run.X_WO_after))

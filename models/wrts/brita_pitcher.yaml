@@ -40,6 +40,7 @@ wrts:
       - {xyz_m: [0.0827, -0.0477, 0.12], rpy_deg: [0, 90, 150]}
   - name: reorient_plus_45
     kind: reorient
+    robots: [floating]   # the WAM's own: wam_reorient_plus_45
     description: >-
       Re-orientation: grasp the body from above over its centre of mass and turn the pitcher by +45 deg
       about the vertical through its centre of mass, bringing a handle that faces away back toward the
@@ -56,6 +57,7 @@ wrts:
       - {xyz_m: [-0.004, 0.002, 0.36], rpy_deg: [180, 0, 60]}
   - name: reorient_minus_45
     kind: reorient
+    robots: [floating]   # the WAM's own: wam_reorient_minus_45
     description: >-
       Re-orientation: the same top grasp over the centre of mass, turning the pitcher by -45 deg.
     spread_deg: 90
@@ -78,3 +80,30 @@ wrts:
     waypoints:
       - {xyz_m: [0, 0, 0.44], rpy_deg: [180, 0, 59.999]}
       - {xyz_m: [0, 0, 0.28], rpy_deg: [180, 0, 59.999]}
+  - name: wam_reorient_plus_45
+    kind: reorient
+    robots: [wam]
+    description: >-
+      WAM only: the top grasp of reorient_plus_45 (palm 2 cm above the lid over the centre of mass, F1 and
+      F2 spread by 90 deg along u onto the lid's ends, F3 on its long side), turning the pitcher by +45 deg
+      about the vertical through its centre of mass, but reached from 0.62 m: the WAM's transit from the
+      start (a straight line in joint space, 0.40 m high) tilts the open hand by up to 24 deg and dips it,
+      and from a first waypoint at 0.44 m the open fingers struck the lid on the way and knocked the
+      pitcher over; from 0.62 m they pass 10 cm or more above it and the hand descends straight down.
+    spread_deg: 90
+    preshape_deg: 0
+    reorientation_angle_deg: 45
+    waypoints:
+      - {xyz_m: [-0.004, 0.002, 0.62], rpy_deg: [180, 0, 60]}
+      - {xyz_m: [-0.004, 0.002, 0.36], rpy_deg: [180, 0, 60]}
+  - name: wam_reorient_minus_45
+    kind: reorient
+    robots: [wam]
+    description: >-
+      WAM only: the top grasp of wam_reorient_plus_45, reached from 0.62 m, turning the pitcher by -45 deg.
+    spread_deg: 90
+    preshape_deg: 0
+    reorientation_angle_deg: -45
+    waypoints:
+      - {xyz_m: [-0.004, 0.002, 0.62], rpy_deg: [180, 0, 60]}
+      - {xyz_m: [-0.004, 0.002, 0.36], rpy_deg: [180, 0, 60]}

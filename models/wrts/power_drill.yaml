@@ -50,6 +50,7 @@ wrts:
       - {xyz_m: [0, -0.06, 0.058], rpy_deg: [0, -90, -90]}
   - name: reorient_plus_30
     kind: reorient
+    robots: [floating]   # the WAM's own: wam_reorient_plus_30
     description: >-
       Re-orientation: grasp the motor body from above over the centre of mass (x = 0.026) with the fingers
       across it, then turn the drill by +30 deg about the vertical through its centre of mass, so that a
@@ -88,3 +89,18 @@ wrts:
     waypoints:
       - {xyz_m: [0.0605, 0, 0.427], rpy_deg: [180, 0, 180]}
       - {xyz_m: [0.0605, 0, 0.267], rpy_deg: [180, 0, 180]}
+  - name: wam_reorient_plus_30
+    kind: reorient
+    robots: [wam]
+    description: >-
+      WAM only: the top grasp of reorient_plus_30 (the motor body from above over the centre of mass, x =
+      0.026, the fingers across it), turning the drill by +30 deg about the vertical through its centre of
+      mass, but reached from 0.60 m: the WAM's transit from the start (a straight line in joint space,
+      0.40 m high) tilts the open hand by up to 24 deg and dips it, and from a first waypoint at 0.43 m F3
+      struck the motor on the way and knocked the drill over; from 0.60 m the fingers pass well above it.
+    spread_deg: 0
+    preshape_deg: 0
+    reorientation_angle_deg: 30
+    waypoints:
+      - {xyz_m: [0.026, 0, 0.60], rpy_deg: [180, 0, 180]}
+      - {xyz_m: [0.026, 0, 0.307], rpy_deg: [180, 0, 180]}

@@ -29,8 +29,9 @@ The motions:
 Phases (:class:`Phase`, in order): ``idle``; ``open`` and ``retreat`` (only when the previous action left
 the arm away from the start); ``preshape``; ``follow``; ``close``; then ``done`` for an information WRT, or
 ``squeeze``, ``lift``, ``hold``, ``done`` for a final grasp, or ``squeeze``, ``turn``, ``release``,
-``withdraw``, ``done`` for a re-orientation WRT. A request that is unreachable ends in ``done`` with status
-``"unreachable"``.
+``withdraw``, ``done`` for a re-orientation WRT (without ``turn`` when the hand did not close on the top grasp
+the WRT plans: it lets go and says so in the result's message). A request that is unreachable ends in
+``done`` with status ``"unreachable"``.
 
 The memory is never modified in place (arrays are replaced, the per-sample records are tuples that grow by
 concatenation), so a shallow copy is a full copy.
@@ -79,8 +80,27 @@ OPEN_TIMEOUT_S = 1.5
 OPEN_RAD = 0.1
 """Inner joints below this (rad) count as open."""
 
-REORIENT_RAISE_M = 0.015
-"""How high a re-orientation lifts the object before turning it (m)."""
+REORIENT_RAISE_M = 0.03
+"""How high a re-orientation lifts the object before turning it (m). The WAM's joints, position-controlled with
+gravity compensated for the arm alone, sag under the object's weight: commanded 15 mm up, the hand rose 6 mm
+and the pitcher (1.1 kg) rose on one edge only, tilted 2-4 deg, and walked 2-3 cm on that edge while it turned;
+commanded 30 mm, the pitcher and the drill rise 15-19 mm, clear of the table, and turn by their angle within
+2 deg."""
+
+REORIENT_TURN_SPEED_RAD_S = 1.0
+"""Fastest the hand turns the grasped object (rad/s): a 45 deg turn takes 0.8 s, so the object, held by the
+fingertips, is not swung by the hand's angular acceleration (the other rotations run at
+``rotation_speed_rad_s``, 6 rad/s)."""
+
+REORIENT_GRASP_TOLERANCE_M = 0.02
+"""A re-orientation turns the object only if the guarded move stopped with the hand within this (m,
+horizontally) of the WRT's last waypoint, where its top grasp over the centre of mass is, and at least
+:data:`REORIENT_MIN_FINGERS` fingers stopped on a contact; otherwise the hand has closed on something else
+(an arm's transit that met the object on the way closed the fingers on the pitcher's side, and turning that
+grip knocked it over), and it lets go without turning."""
+
+REORIENT_MIN_FINGERS = 2
+"""Fingers that must have stopped on a contact for a re-orientation to turn the object."""
 
 REORIENT_TURN_STEP_RAD = 0.1
 """Largest turn between two waypoints of a re-orientation (rad)."""
@@ -242,6 +262,7 @@ class ExecutorMemory:
     stop_inner: np.ndarray | None = None
     path_back: np.ndarray | None = None
     result: ExecutionResult | None = None
+    note: str = ""         # why a re-orientation let go without turning (its result's message)
     completed: tuple = ()  # every result so far, oldest first (a runner may look past the current one)
 
     def __copy__(self):
@@ -335,6 +356,7 @@ class ExecutionMachine:
         memory.request = request
         memory.handled_id = request.request_id
         memory.result = None
+        memory.note = ""
         memory.t_start = t
         if request.in_place:
             # The hand holds the grasp where the last request left it: squeeze past where the fingers
@@ -366,11 +388,13 @@ class ExecutionMachine:
         except self._unreachable:
             return np.stack([arm_q, self._kin.q_start])
 
-    def _timed(self, q_path: np.ndarray, speed: float) -> tuple[np.ndarray, np.ndarray]:
-        """The path with the times to reach each sample at Cartesian ``speed`` (m/s; and the rotation and
-        joint speed limits)."""
+    def _timed(self, q_path: np.ndarray, speed: float,
+               angular_speed: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """The path with the times to reach each sample at Cartesian ``speed`` (m/s), the hand turning at most
+        ``angular_speed`` (rad/s; default ``rotation_speed_rad_s``), and within the joint speed limits."""
         X_path = np.stack([self._kin.hand_pose(q) for q in q_path])
-        times = time_path(q_path, X_path, speed, self._config.rotation_speed_rad_s, self._kin.v_max)
+        angular_speed = self._config.rotation_speed_rad_s if angular_speed is None else angular_speed
+        times = time_path(q_path, X_path, speed, angular_speed, self._kin.v_max)
         return q_path, times
 
     def _begin_preshape(self, memory: ExecutorMemory, t: float):
@@ -536,12 +560,17 @@ class ExecutionMachine:
     def _squeeze(self, memory, t, arm_q, hand_q, tactile):
         """``squeeze``: after ``close`` (or at once for an in-place request), the fingers commanded
         ``squeeze_rad`` past where they stopped; ends after ``squeeze_time_s``: a re-orientation plans its
-        turn (to ``turn``), a final grasp plans a vertical lift of ``lift_height_m`` (to ``lift``, or to
-        ``done`` with a message if the arm cannot lift)."""
+        turn (to ``turn``; or, if the hand did not close on the top grasp it planned, see
+        :meth:`_grasp_problem`, it lets go without turning: to ``release``), a final grasp plans a vertical
+        lift of ``lift_height_m`` (to ``lift``, or to ``done`` with a message if the arm cannot lift)."""
         if t - memory.phase_t0 < self._config.squeeze_time_s:
             return
         if memory.request.wrt.kind == REORIENT and not memory.request.lift:
-            self._begin_turn(memory, t, arm_q)
+            memory.note = self._grasp_problem(memory, arm_q)
+            if memory.note:
+                self._enter(memory, Phase.RELEASE, t)
+            else:
+                self._begin_turn(memory, t, arm_q)
             return
         X_WH = self._kin.hand_pose(arm_q)
         X_lift = X_WH.copy()
@@ -566,10 +595,28 @@ class ExecutionMachine:
             self._finish(memory, t, STATUS_DONE, lifted=True)
 
     # ---------------------------------------------------------------------------------- re-orientation
+    def _grasp_problem(self, memory, arm_q) -> str:
+        """Why the hand does not hold the re-orientation's top grasp (an empty string if it does): it stopped
+        more than :data:`REORIENT_GRASP_TOLERANCE_M` (horizontally) from the WRT's last waypoint
+        ``X_WH* = X_WO X_OH[-1]``, or fewer than :data:`REORIENT_MIN_FINGERS` fingers stopped on a contact."""
+        X_grasp = memory.request.wrt.instantiate(memory.request.X_WO)[-1]
+        off = float(np.linalg.norm(self._kin.hand_pose(arm_q)[:2, 3] - X_grasp[:2, 3]))
+        if off > REORIENT_GRASP_TOLERANCE_M:
+            return (f"did not turn the object: the hand stopped {100 * off:.1f} cm from the top grasp "
+                    f"(a contact before it), so it let go")
+        fingers = sum(memory.finger_by_contact)
+        if fingers < REORIENT_MIN_FINGERS:
+            return (f"did not turn the object: {fingers} finger(s) closed on it (at least "
+                    f"{REORIENT_MIN_FINGERS} hold it), so it let go")
+        return ""
+
     def _begin_turn(self, memory, t, arm_q):
-        """Raise the grasped object by :data:`REORIENT_RAISE_M`, turn it by the WRT's angle about the vertical
-        through the hand in steps of at most :data:`REORIENT_TURN_STEP_RAD` (re-orientation WRTs grasp from
-        above over the centre of mass), and set it down again."""
+        """Raise the grasped object by :data:`REORIENT_RAISE_M`, turn it by the WRT's angle ``delta`` about the
+        vertical through the hand in steps of at most :data:`REORIENT_TURN_STEP_RAD`, at most
+        :data:`REORIENT_TURN_SPEED_RAD_S`, and set it down again. Re-orientation WRTs grasp from above over the
+        centre of mass, so the vertical through the hand is the one through it: the turned hand poses are
+        ``X_WH_k = (Rz(k delta / n) R_WH, p_WH + RAISE z)``, a pure rotation about that vertical, the
+        position held (IK along the densely sampled path, so the hand does not sweep sideways)."""
         X_WH = self._kin.hand_pose(arm_q)
         angle = memory.request.wrt.reorientation_angle
         up = X_WH.copy()
@@ -591,7 +638,8 @@ class ExecutionMachine:
         except self._unreachable as error:
             self._finish(memory, t, STATUS_DONE, message=f"cannot turn the object: {error}")
             return
-        memory.path_q, memory.path_t = self._timed(q_path, self._config.approach_speed_m_s)
+        memory.path_q, memory.path_t = self._timed(q_path, self._config.approach_speed_m_s,
+                                                   min(self._config.rotation_speed_rad_s, REORIENT_TURN_SPEED_RAD_S))
         self._enter(memory, Phase.TURN, t)
 
     def _turn(self, memory, t, arm_q, hand_q, tactile):
@@ -602,8 +650,9 @@ class ExecutionMachine:
             self._enter(memory, Phase.RELEASE, t)
 
     def _release(self, memory, t, arm_q, hand_q, tactile):
-        """``release``: after ``turn``, the fingers open (as in ``open``); once open, a straight move up by
-        :data:`REORIENT_WITHDRAW_M` is planned (standing still if unreachable) and ``withdraw`` begins."""
+        """``release``: after ``turn`` (or after ``squeeze`` when the hand did not hold the top grasp), the
+        fingers open (as in ``open``); once open, a straight move up by :data:`REORIENT_WITHDRAW_M` is planned
+        (standing still if unreachable) and ``withdraw`` begins."""
         if not self._open_fingers(memory, t, hand_q):
             return
         away = self._kin.hand_pose(arm_q)
@@ -616,10 +665,11 @@ class ExecutionMachine:
         self._enter(memory, Phase.WITHDRAW, t)
 
     def _withdraw(self, memory, t, arm_q, hand_q, tactile):
-        """``withdraw``: the open hand backs off upward; ends (to ``done``) after the path's end time."""
+        """``withdraw``: the open hand backs off upward; ends (to ``done``, with the message why it did not turn
+        the object if it did not) after the path's end time."""
         elapsed = self._follow_path(memory, t)
         if elapsed > memory.path_t[-1]:
-            self._finish(memory, t, STATUS_DONE)
+            self._finish(memory, t, STATUS_DONE, message=memory.note)
 
     # ------------------------------------------------------------------------------------ observation
     def _observation(self, memory: ExecutorMemory) -> Observation:
