@@ -343,6 +343,49 @@ def test_a_reorientation_turns_the_hand_by_its_angle_sets_down_lets_go_and_backs
     assert memory.result.status == em.STATUS_DONE and not memory.result.lifted
 
 
+def test_a_reorientation_turns_the_object_no_faster_than_its_turn_speed():
+    angle = 1.0
+    run = Run(ExecutionMachine(HandMadeArm(), CONFIG, unreachable=OutOfReach))
+    run.until(finished(), request(top_down(kind=REORIENT, angle=angle)), tactile=fingers_touch_above(1.0))
+    turn = [(t, cmd[3]) for t, p, cmd, _ in run.log if p == Phase.TURN]
+    rates = np.abs(np.diff([yaw for _, yaw in turn])) / H
+    assert max(yaw for _, yaw in turn) == pytest.approx(angle)
+    assert rates.max() <= em.REORIENT_TURN_SPEED_RAD_S * (1 + 1e-6)
+    assert turn[-1][0] - turn[0][0] >= angle / em.REORIENT_TURN_SPEED_RAD_S
+
+
+def _reorientation_that_lets_go(wrt, tactile):
+    run = Run(ExecutionMachine(HandMadeArm(), CONFIG, unreachable=OutOfReach))
+    memory = run.until(finished(), request(wrt), tactile=tactile)
+    assert run.phases() == ["follow", "close", "squeeze", "release", "withdraw", "done"]
+    assert all(cmd[3] == 0.0 for _, _, cmd, _ in run.log)                 # the hand never turned
+    assert memory.result.status == em.STATUS_DONE and memory.result.observation is not None
+    return memory.result.message
+
+
+def test_a_reorientation_stopped_short_of_its_top_grasp_lets_go_without_turning():
+    """The guarded move meets something 5 cm before the grasp over the centre of mass (as the WAM's transit
+    met the pitcher's side): turning that grip would roll the object over, so the hand lets go."""
+    X_OH = np.stack([poses.transform(p=np.array([0.10, 0.0, STANDOFF_Z])),
+                     poses.transform(p=np.array([0.0, 0.0, GRASP_Z]))])
+    wrt = WorldRelativeTrajectory(name="slanted", kind=REORIENT, X_OH=X_OH, reorientation_angle=0.5)
+
+    def palm_met_midway(run, arm_q, hand_q):
+        fingers = fingers_touch_above(1.0)(run, arm_q, hand_q)
+        return frame("palm", *(c.sensor for c in fingers.contacts)) if arm_q[2] < 0.2 else fingers
+
+    message = _reorientation_that_lets_go(wrt, palm_met_midway)
+    assert message.startswith("did not turn the object: the hand stopped 5.") and "from the top grasp" in message
+
+
+def test_a_reorientation_held_by_one_finger_lets_go_without_turning():
+    def only_f3(run, arm_q, hand_q):
+        return frame("f3_pad") if hand_q[hand_layout.INNER_INDICES[2]] > 1.0 else NOTHING
+
+    message = _reorientation_that_lets_go(top_down(kind=REORIENT, angle=0.5), only_f3)
+    assert message == "did not turn the object: 1 finger(s) closed on it (at least 2 hold it), so it let go"
+
+
 # ------------------------------------------------------------------------------ between requests
 def test_a_request_away_from_the_start_opens_the_fingers_then_backs_out_the_way_it_came():
     machine = ExecutionMachine(HandMadeArm(), CONFIG, unreachable=OutOfReach)
