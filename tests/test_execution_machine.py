@@ -337,10 +337,13 @@ def test_a_reorientation_turns_the_hand_by_its_angle_sets_down_lets_go_and_backs
     assert peak == pytest.approx(GRASP_Z + em.REORIENT_RAISE_M)
     memory = run.until(finished(), request(wrt), tactile=fingers_touch_above(1.0))
     assert run.phases() == ["follow", "close", "squeeze", "turn", "release", "withdraw", "done"]
-    assert memory.arm_cmd == pytest.approx([0.0, 0.0, GRASP_Z + em.REORIENT_WITHDRAW_M, angle])
+    # up and away to the height where the WRT's descent began (its first waypoint), well above the object
+    assert GRASP_Z + em.REORIENT_WITHDRAW_M < STANDOFF_Z
+    assert memory.arm_cmd == pytest.approx([0.0, 0.0, STANDOFF_Z, angle])
     first_withdraw = next(i for i, (_, p, _, _) in enumerate(run.log) if p == Phase.WITHDRAW)
     assert np.all(run.log[first_withdraw][3][1:] == 0.0)     # the fingers were open before backing off
     assert memory.result.status == em.STATUS_DONE and not memory.result.lifted
+    assert memory.result.turned and memory.result.message == ""
 
 
 def test_a_reorientation_turns_the_object_no_faster_than_its_turn_speed():
@@ -354,12 +357,14 @@ def test_a_reorientation_turns_the_object_no_faster_than_its_turn_speed():
     assert turn[-1][0] - turn[0][0] >= angle / em.REORIENT_TURN_SPEED_RAD_S
 
 
-def _reorientation_that_lets_go(wrt, tactile):
-    run = Run(ExecutionMachine(HandMadeArm(), CONFIG, unreachable=OutOfReach))
+def _reorientation_that_lets_go(wrt, tactile, arm=None):
+    run = Run(ExecutionMachine(arm or HandMadeArm(), CONFIG, unreachable=OutOfReach))
     memory = run.until(finished(), request(wrt), tactile=tactile)
     assert run.phases() == ["follow", "close", "squeeze", "release", "withdraw", "done"]
     assert all(cmd[3] == 0.0 for _, _, cmd, _ in run.log)                 # the hand never turned
+    assert np.all(run.log[-1][3][1:] == 0.0)                              # and let go
     assert memory.result.status == em.STATUS_DONE and memory.result.observation is not None
+    assert not memory.result.turned                                       # what the belief is told
     return memory.result.message
 
 
@@ -384,6 +389,26 @@ def test_a_reorientation_held_by_one_finger_lets_go_without_turning():
 
     message = _reorientation_that_lets_go(top_down(kind=REORIENT, angle=0.5), only_f3)
     assert message == "did not turn the object: 1 finger(s) closed on it (at least 2 hold it), so it let go"
+
+
+class WristLimitedArm(HandMadeArm):
+    """A hand-made arm whose wrist cannot turn the hand past ``yaw_max`` (rad)."""
+
+    def __init__(self, yaw_max):
+        super().__init__()
+        self.yaw_max = yaw_max
+
+    def plan(self, X_WH_waypoints, q_from, max_joint_jump=0.35, names=None):
+        for X in X_WH_waypoints:
+            if abs(math.atan2(X[1, 0], X[0, 0])) > self.yaw_max:
+                raise OutOfReach("the wrist is at its limit")
+        return super().plan(X_WH_waypoints, q_from, max_joint_jump, names)
+
+
+def test_a_reorientation_whose_turn_is_out_of_reach_lets_go_and_backs_off():
+    message = _reorientation_that_lets_go(top_down(kind=REORIENT, angle=0.5), fingers_touch_above(1.0),
+                                          arm=WristLimitedArm(yaw_max=0.3))
+    assert message == "cannot turn the object, so it let go: the wrist is at its limit"
 
 
 # ------------------------------------------------------------------------------ between requests

@@ -107,3 +107,61 @@ def test_a_reorientation_at_a_wrong_belief_does_not_knock_the_pitcher_over(assum
     before, after = (poses.planar_pose_from_matrix(X) for X in (run.X_WO_before, run.X_WO_after))
     turned = float(poses.wrap_angle(after[2] - before[2]))
     assert -TURN_TOLERANCE_RAD < turned < wrt.reorientation_angle + TURN_TOLERANCE_RAD
+
+
+# ------------------------------------------------------------------------------ the belief after a turn
+def test_the_belief_is_conditioned_on_the_contacts_felt_before_the_turn_then_turned():
+    """A re-orientation's contacts are felt before it turns the object: the estimator explains them by the
+    pose the object had then and turns the result. Explaining them by the turned poses instead left the
+    belief where the object was before the turn (only the model's 'failed' outcome fits them there)."""
+    from wrt_drake.belief.estimator import StateEstimator
+    from wrt_drake.belief.grid import Belief, PoseGrid
+    from wrt_drake.belief.transition import ReorientationModel
+    from wrt_drake.objects.geometry import object_geometry
+    from wrt_drake.task.geometric_execution import GeometricExecutor
+
+    spec = load_object("power_drill")
+    geometry = object_geometry(spec)
+    estimator = StateEstimator.for_object(geometry)
+    sigma = (0.02, 0.02, np.deg2rad(10.0))
+    grid = PoseGrid.around((0.0, 0.0, 0.0), sigma, shape=(21, 21, 31))
+    w_true = grid.pose((12, 9, 16))
+    start = poses.transform(poses.rotation_rpy(np.pi, 0.0, 0.0), np.array([-0.3, 0.0, 0.4]))
+    executor = GeometricExecutor(estimator.observation_model.sdf, start)
+    prior = Belief.gaussian(grid, sigma)
+    wrt = next(w for w in wrt_set(spec, geometry, "wam") if w.name == "wam_top_touch_fingers_x")
+    observation = executor.execute(wrt, prior.X_WO_map(), w_true)
+    assert observation.any_contact
+    delta = np.deg2rad(30.0)
+    posterior, _ = estimator.update(prior, observation, ReorientationModel(delta_theta=delta))
+    com = (poses.planar_pose_matrix(*w_true) @ np.append(geometry.center_of_mass, 1.0))[:2]
+    turned_com = (poses.planar_pose_matrix(*posterior.map_pose()) @ np.append(geometry.center_of_mass, 1.0))[:2]
+    turned = float(poses.wrap_angle(posterior.map_pose()[2] - w_true[2]))
+    assert turned == pytest.approx(delta, abs=2 * grid.spacing[2])   # within two cells (4 deg)
+    assert np.linalg.norm(turned_com - com) < 0.015                  # turned about the centre of mass
+
+
+# ------------------------------------------------------------------------------------- an episode
+@pytest.mark.slow
+def test_an_rrg_info_episode_on_the_pitcher_turned_away_reorients_it_without_losing_it():
+    """diagrams/wam_brita_pitcher.yaml (the pitcher at -50 deg, handle away from the WAM, high uncertainty):
+    RRG-Info chooses re-orientations from the first action. The pitcher is never knocked over (it was, by the
+    first one, before the WAM's re-orientation WRTs), and at least one re-orientation turns it forward by most
+    of its angle.
+
+    Not asserted: that the episode then grasps the handle. Measured with seed 1 it does not (10 actions, forced
+    goal grasp): the top touches leave the pitcher's turn ambiguous by about 90 deg, and the depth-2 search keeps
+    choosing re-orientations after the pitcher has been turned to where the goal WRT is feasible."""
+    from wrt_drake.resources import diagrams_dir
+    from wrt_drake.scenario import load_scenario
+    from wrt_drake.systems.closed_loop import run_episode
+
+    episode = run_episode(load_scenario(diagrams_dir() / "wam_brita_pitcher.yaml"), "rrg-info")
+    assert episode.status != "object_lost", episode.notes     # the monitor judges the tilt at every step
+    reorientations = [s for s in episode.steps if s.kind == REORIENT and s.true_pose_before is not None]
+    assert reorientations and all(s.wrt.startswith("wam_reorient_") for s in reorientations)
+    angle = {w.name: w.reorientation_angle for w in wrt_set(load_object("brita_pitcher"), robot="wam")}
+    fractions = [float(poses.wrap_angle(s.true_pose_after[2] - s.true_pose_before[2])) / angle[s.wrt]
+                 for s in reorientations]
+    assert max(fractions) > 0.8, fractions
+    assert min(fractions) > -0.1, fractions                     # never turned backwards

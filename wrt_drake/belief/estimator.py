@@ -3,7 +3,8 @@
 ``SE(b, a, o)(w') = Pr(o | w', a) sum_w Pr(w' | w, a) b(w) / Pr(o | b, a)``
 
 The transition is conditioned on the observed contacts (section IV-B): none leaves the object where it was;
-contacts mix staying and being bumped; a re-orientation WRT mixes its three outcomes.
+contacts mix staying and being bumped; a re-orientation WRT mixes its three outcomes, after the belief has been
+conditioned on the contacts it felt before turning.
 
 Model mismatch. When no cell explains the observation (the best cell's log-likelihood is below
 ``mismatch_log_likelihood``, i.e. some reading is many sigmas from every pose) the plain update would collapse
@@ -92,7 +93,17 @@ class StateEstimator:
 
     def update(self, belief: Belief, observation: Observation,
                reorientation: ReorientationModel | None = None) -> tuple[Belief, UpdateInfo]:
-        """``SE(b, a, o)`` and what happened on the way (see the module docstring)."""
+        """``SE(b, a, o)`` and what happened on the way (see the module docstring).
+
+        A re-orientation's contacts are felt before it turns the object (the guarded move and the closing
+        fingers, then the turn): the belief is conditioned on them first, as for an information WRT, and then
+        turned, ``b' = T_turn(SE(b, a, o))`` (the order the lookahead search models)."""
+        if reorientation is not None:
+            observed, info = self.update(belief, observation)
+            turned = self.predict(observed, observation, reorientation)
+            if self.refinement is not None:
+                turned, info.refined = self.refinement.apply(turned)
+            return turned, info
         validate(observation)
         predicted = self.predict(belief, observation, reorientation)
         active = predicted.p > ACTIVE_FRACTION * predicted.p.max()

@@ -53,13 +53,22 @@ class BumpModel:
 
 @dataclass(frozen=True)
 class ReorientationModel:
-    """Three outcomes of a re-orientation WRT that turns the object by ``delta_theta`` about its COM."""
+    """Three outcomes of a re-orientation WRT whose turn was carried out (the executor reports one that let go
+    without turning, and that is an information WRT's outcome) turning the object by ``delta_theta`` about its
+    COM: it failed (stayed), succeeded, or ended half-way.
+
+    Measured on the WAM (tests/test_reorient_wam.py): at the true pose the pitcher and the drill turned by their
+    angle within 2 deg, the centre of mass moving 12-17 mm; at wrong beliefs (10-50 deg, up to 4 cm off) 3 of 5
+    turned fully and 2 fell short (by 6 and 30 deg); none stayed where it was. Success is therefore the likeliest
+    outcome, and with the failure spread as wide as the success (both 2 cm of ``d_p``) the turned pose is also
+    the belief's MAP pose; with ``p_fail = 0.2`` and ``sigma_fail = 0.01`` the MAP stayed on the unturned pose
+    (its peak ``p / sigma^3`` four times the success's), and the next WRT was instantiated there."""
 
     delta_theta: float
-    p_fail: float = 0.2
-    p_success: float = 0.5
+    p_fail: float = 0.1
+    p_success: float = 0.6
     p_between: float = 0.3
-    sigma_fail: float = 0.01
+    sigma_fail: float = 0.02
     sigma_success: float = 0.02
     sigma_between: float = 0.03
 

@@ -80,7 +80,7 @@ class BeliefEstimatorSystem(LeafSystem):
         if result.observation is not None:
             request = result.request
             reorientation = None
-            if request is not None and request.wrt.kind == REORIENT:
+            if request is not None and request.wrt.kind == REORIENT and result.turned:   # else it let go unturned
                 reorientation = ReorientationModel(delta_theta=request.wrt.reorientation_angle)
             memory.belief, info = self._estimator.update(memory.belief, result.observation, reorientation)
         else:

@@ -109,7 +109,8 @@ REORIENT_MIN_TURN_STEPS = 2
 """Fewest waypoints of the turn of a re-orientation."""
 
 REORIENT_WITHDRAW_M = 0.08
-"""How far the open hand backs off upward after a re-orientation (m)."""
+"""How far the open hand backs off upward after a re-orientation at the guarded approach's speed (m); it goes on
+up faster from there (:meth:`ExecutionMachine._withdraw_path`)."""
 
 MIN_SEGMENT_TIME_S = 1e-4
 """Shortest time between two samples of a timed path (s), so that the times strictly increase."""
@@ -167,8 +168,10 @@ class ActionRequest:
 
 @dataclass(frozen=True)
 class ExecutionResult:
-    """The outcome of one request: ``status`` is ``"done"`` or ``"unreachable"``; ``t_start``, ``t_end``:
-    when the request was accepted and finished (s, simulated or hardware time)."""
+    """The outcome of one request: ``status`` is ``"done"`` or ``"unreachable"``; ``lifted``: a final grasp
+    lifted and held the object; ``turned``: a re-orientation turned the hand holding it (False when it let go
+    without turning, ``message`` saying why); ``t_start``, ``t_end``: when the request was accepted and
+    finished (s, simulated or hardware time)."""
 
     request_id: int
     status: str
@@ -176,6 +179,7 @@ class ExecutionResult:
     request: ActionRequest | None = None
     message: str = ""
     lifted: bool = False
+    turned: bool = False
     t_start: float = 0.0
     t_end: float = 0.0
 
@@ -263,6 +267,7 @@ class ExecutorMemory:
     path_back: np.ndarray | None = None
     result: ExecutionResult | None = None
     note: str = ""         # why a re-orientation let go without turning (its result's message)
+    turned: bool = False   # a re-orientation's turn was carried out
     completed: tuple = ()  # every result so far, oldest first (a runner may look past the current one)
 
     def __copy__(self):
@@ -356,7 +361,7 @@ class ExecutionMachine:
         memory.request = request
         memory.handled_id = request.request_id
         memory.result = None
-        memory.note = ""
+        memory.note, memory.turned = "", False
         memory.t_start = t
         if request.in_place:
             # The hand holds the grasp where the last request left it: squeeze past where the fingers
@@ -409,7 +414,7 @@ class ExecutionMachine:
             observation = self._observation(memory)
         memory.result = ExecutionResult(request_id=memory.request.request_id, status=status,
                                         observation=observation, request=memory.request, message=message,
-                                        lifted=lifted,
+                                        lifted=lifted, turned=memory.turned,
                                         t_start=memory.t_start, t_end=t)
         memory.completed = memory.completed + (memory.result,)
         self._enter(memory, Phase.DONE, t)
@@ -636,7 +641,8 @@ class ExecutionMachine:
         try:
             q_path = self._kin.plan(np.stack(waypoints), arm_q)
         except self._unreachable as error:
-            self._finish(memory, t, STATUS_DONE, message=f"cannot turn the object: {error}")
+            memory.note = f"cannot turn the object, so it let go: {error}"
+            self._enter(memory, Phase.RELEASE, t)
             return
         memory.path_q, memory.path_t = self._timed(q_path, self._config.approach_speed_m_s,
                                                    min(self._config.rotation_speed_rad_s, REORIENT_TURN_SPEED_RAD_S))
@@ -647,26 +653,47 @@ class ExecutionMachine:
         (to ``release``) ``settle_time_s`` after its end time."""
         elapsed = self._follow_path(memory, t)
         if elapsed > memory.path_t[-1] + self._config.settle_time_s:
+            memory.turned = True
             self._enter(memory, Phase.RELEASE, t)
 
     def _release(self, memory, t, arm_q, hand_q, tactile):
         """``release``: after ``turn`` (or after ``squeeze`` when the hand did not hold the top grasp), the
-        fingers open (as in ``open``); once open, a straight move up by :data:`REORIENT_WITHDRAW_M` is planned
-        (standing still if unreachable) and ``withdraw`` begins."""
+        fingers open (as in ``open``); once open, the withdraw is planned (:meth:`_withdraw_path`) and
+        ``withdraw`` begins."""
         if not self._open_fingers(memory, t, hand_q):
             return
-        away = self._kin.hand_pose(arm_q)
-        away[2, 3] += REORIENT_WITHDRAW_M
-        try:
-            q_path = self._kin.plan(away[None], arm_q)
-        except self._unreachable:
-            q_path = np.stack([arm_q, arm_q])
-        memory.path_q, memory.path_t = self._timed(q_path, self._config.approach_speed_m_s)
+        memory.path_q, memory.path_t = self._withdraw_path(memory, arm_q)
         self._enter(memory, Phase.WITHDRAW, t)
 
+    def _withdraw_path(self, memory, arm_q) -> tuple[np.ndarray, np.ndarray]:
+        """The open hand's way up and away from the object it let go of, timed: straight up by
+        :data:`REORIENT_WITHDRAW_M` at ``approach_speed_m_s``, then on straight up at ``transit_speed_m_s`` to
+        the height of the WRT's first waypoint (where its descent onto the object began). The next request's
+        retreat to the start then begins far above the object: from 8 cm above the lid, with the hand turned
+        by the re-orientation, the WAM's retreat swept the open fingers through the pitcher and knocked it
+        over. Falls back to the first part alone, or to standing still, where the arm cannot follow."""
+        away = self._kin.hand_pose(arm_q)
+        away[2, 3] += REORIENT_WITHDRAW_M
+        clear = away.copy()
+        clear[2, 3] = max(away[2, 3], memory.request.wrt.instantiate(memory.request.X_WO)[0][2, 3])
+        for waypoints in ([away, clear], [away]):
+            try:
+                q_path = self._kin.plan(np.stack(waypoints), arm_q)
+                break
+            except self._unreachable:
+                q_path = None
+        if q_path is None:
+            return self._timed(np.stack([arm_q, arm_q]), self._config.approach_speed_m_s)
+        X_path = np.stack([self._kin.hand_pose(q) for q in q_path])
+        k = transit_end_index(X_path, away)       # the sample where the slow first part ends
+        rotation, v_max = self._config.rotation_speed_rad_s, self._kin.v_max
+        slow = time_path(q_path[: k + 1], X_path[: k + 1], self._config.approach_speed_m_s, rotation, v_max)
+        fast = time_path(q_path[k:], X_path[k:], self._config.transit_speed_m_s, rotation, v_max)
+        return q_path, np.concatenate([slow, slow[-1] + fast[1:]])
+
     def _withdraw(self, memory, t, arm_q, hand_q, tactile):
-        """``withdraw``: the open hand backs off upward; ends (to ``done``, with the message why it did not turn
-        the object if it did not) after the path's end time."""
+        """``withdraw``: the open hand backs off upward (:meth:`_withdraw_path`); ends (to ``done``, with the
+        message why it did not turn the object if it did not) after the path's end time."""
         elapsed = self._follow_path(memory, t)
         if elapsed > memory.path_t[-1]:
             self._finish(memory, t, STATUS_DONE, message=memory.note)
