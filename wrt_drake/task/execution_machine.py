@@ -29,8 +29,9 @@ The motions:
 Phases (:class:`Phase`, in order): ``idle``; ``open`` and ``retreat`` (only when the previous action left
 the arm away from the start); ``preshape``; ``follow``; ``close``; then ``done`` for an information WRT, or
 ``squeeze``, ``lift``, ``hold``, ``done`` for a final grasp, or ``squeeze``, ``turn``, ``release``,
-``withdraw``, ``done`` for a re-orientation WRT. A request that is unreachable ends in ``done`` with status
-``"unreachable"``.
+``withdraw``, ``done`` for a re-orientation WRT (without ``turn`` when the hand did not close on the top grasp
+the WRT plans: it lets go and says so in the result's message). A request that is unreachable ends in
+``done`` with status ``"unreachable"``.
 
 The memory is never modified in place (arrays are replaced, the per-sample records are tuples that grow by
 concatenation), so a shallow copy is a full copy.
@@ -79,8 +80,27 @@ OPEN_TIMEOUT_S = 1.5
 OPEN_RAD = 0.1
 """Inner joints below this (rad) count as open."""
 
-REORIENT_RAISE_M = 0.015
-"""How high a re-orientation lifts the object before turning it (m)."""
+REORIENT_RAISE_M = 0.03
+"""How high a re-orientation lifts the object before turning it (m). The WAM's joints, position-controlled with
+gravity compensated for the arm alone, sag under the object's weight: commanded 15 mm up, the hand rose 6 mm
+and the pitcher (1.1 kg) rose on one edge only, tilted 2-4 deg, and walked 2-3 cm on that edge while it turned;
+commanded 30 mm, the pitcher and the drill rise 15-19 mm, clear of the table, and turn by their angle within
+2 deg."""
+
+REORIENT_TURN_SPEED_RAD_S = 1.0
+"""Fastest the hand turns the grasped object (rad/s): a 45 deg turn takes 0.8 s, so the object, held by the
+fingertips, is not swung by the hand's angular acceleration (the other rotations run at
+``rotation_speed_rad_s``, 6 rad/s)."""
+
+REORIENT_GRASP_TOLERANCE_M = 0.02
+"""A re-orientation turns the object only if the guarded move stopped with the hand within this (m,
+horizontally) of the WRT's last waypoint, where its top grasp over the centre of mass is, and at least
+:data:`REORIENT_MIN_FINGERS` fingers stopped on a contact; otherwise the hand has closed on something else
+(an arm's transit that met the object on the way closed the fingers on the pitcher's side, and turning that
+grip knocked it over), and it lets go without turning."""
+
+REORIENT_MIN_FINGERS = 2
+"""Fingers that must have stopped on a contact for a re-orientation to turn the object."""
 
 REORIENT_TURN_STEP_RAD = 0.1
 """Largest turn between two waypoints of a re-orientation (rad)."""
@@ -89,7 +109,8 @@ REORIENT_MIN_TURN_STEPS = 2
 """Fewest waypoints of the turn of a re-orientation."""
 
 REORIENT_WITHDRAW_M = 0.08
-"""How far the open hand backs off upward after a re-orientation (m)."""
+"""How far the open hand backs off upward after a re-orientation at the guarded approach's speed (m); it goes on
+up faster from there (:meth:`ExecutionMachine._withdraw_path`)."""
 
 MIN_SEGMENT_TIME_S = 1e-4
 """Shortest time between two samples of a timed path (s), so that the times strictly increase."""
@@ -168,8 +189,10 @@ def turned_object_pose(X_WO: np.ndarray, angle: float, p_pivot: np.ndarray) -> n
 
 @dataclass(frozen=True)
 class ExecutionResult:
-    """The outcome of one request: ``status`` is ``"done"`` or ``"unreachable"``; ``t_start``, ``t_end``:
-    when the request was accepted and finished (s, simulated or hardware time)."""
+    """The outcome of one request: ``status`` is ``"done"`` or ``"unreachable"``; ``lifted``: a final grasp
+    lifted and held the object; ``turned``: a re-orientation turned the hand holding it (False when it let go
+    without turning, ``message`` saying why); ``t_start``, ``t_end``: when the request was accepted and
+    finished (s, simulated or hardware time)."""
 
     request_id: int
     status: str
@@ -177,6 +200,7 @@ class ExecutionResult:
     request: ActionRequest | None = None
     message: str = ""
     lifted: bool = False
+    turned: bool = False
     t_start: float = 0.0
     t_end: float = 0.0
 
@@ -265,6 +289,8 @@ class ExecutorMemory:
     stop_inner: np.ndarray | None = None
     path_back: np.ndarray | None = None
     result: ExecutionResult | None = None
+    note: str = ""         # why a re-orientation let go without turning (its result's message)
+    turned: bool = False   # a re-orientation's turn was carried out
     completed: tuple = ()  # every result so far, oldest first (a runner may look past the current one)
 
     def __copy__(self):
@@ -358,6 +384,7 @@ class ExecutionMachine:
         memory.request = request
         memory.handled_id = request.request_id
         memory.result = None
+        memory.note, memory.turned = "", False
         memory.t_start = t
         if request.in_place:
             # The hand holds the grasp where the last request left it: squeeze past where the fingers
@@ -391,11 +418,13 @@ class ExecutionMachine:
         except self._unreachable:
             return np.stack([arm_q, self._kin.q_start])
 
-    def _timed(self, q_path: np.ndarray, speed: float) -> tuple[np.ndarray, np.ndarray]:
-        """The path with the times to reach each sample at Cartesian ``speed`` (m/s; and the rotation and
-        joint speed limits)."""
+    def _timed(self, q_path: np.ndarray, speed: float,
+               angular_speed: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """The path with the times to reach each sample at Cartesian ``speed`` (m/s), the hand turning at most
+        ``angular_speed`` (rad/s; default ``rotation_speed_rad_s``), and within the joint speed limits."""
         X_path = np.stack([self._kin.hand_pose(q) for q in q_path])
-        times = time_path(q_path, X_path, speed, self._config.rotation_speed_rad_s, self._kin.v_max)
+        angular_speed = self._config.rotation_speed_rad_s if angular_speed is None else angular_speed
+        times = time_path(q_path, X_path, speed, angular_speed, self._kin.v_max)
         return q_path, times
 
     def _begin_preshape(self, memory: ExecutorMemory, t: float):
@@ -410,7 +439,7 @@ class ExecutionMachine:
             observation = self._observation(memory)
         memory.result = ExecutionResult(request_id=memory.request.request_id, status=status,
                                         observation=observation, request=memory.request, message=message,
-                                        lifted=lifted,
+                                        lifted=lifted, turned=memory.turned,
                                         t_start=memory.t_start, t_end=t)
         memory.completed = memory.completed + (memory.result,)
         self._enter(memory, Phase.DONE, t)
@@ -562,12 +591,17 @@ class ExecutionMachine:
     def _squeeze(self, memory, t, arm_q, hand_q, tactile):
         """``squeeze``: after ``close`` (or at once for an in-place request), the fingers commanded
         ``squeeze_rad`` past where they stopped; ends after ``squeeze_time_s``: a re-orientation plans its
-        turn (to ``turn``), a final grasp plans a vertical lift of ``lift_height_m`` (to ``lift``, or to
-        ``done`` with a message if the arm cannot lift)."""
+        turn (to ``turn``; or, if the hand did not close on the top grasp it planned, see
+        :meth:`_grasp_problem`, it lets go without turning: to ``release``), a final grasp plans a vertical
+        lift of ``lift_height_m`` (to ``lift``, or to ``done`` with a message if the arm cannot lift)."""
         if t - memory.phase_t0 < self._config.squeeze_time_s:
             return
         if memory.request.wrt.kind == REORIENT and not memory.request.lift:
-            self._begin_turn(memory, t, arm_q)
+            memory.note = self._grasp_problem(memory, arm_q)
+            if memory.note:
+                self._enter(memory, Phase.RELEASE, t)
+            else:
+                self._begin_turn(memory, t, arm_q)
             return
         X_WH = self._kin.hand_pose(arm_q)
         X_lift = X_WH.copy()
@@ -592,10 +626,28 @@ class ExecutionMachine:
             self._finish(memory, t, STATUS_DONE, lifted=True)
 
     # ---------------------------------------------------------------------------------- re-orientation
+    def _grasp_problem(self, memory, arm_q) -> str:
+        """Why the hand does not hold the re-orientation's top grasp (an empty string if it does): it stopped
+        more than :data:`REORIENT_GRASP_TOLERANCE_M` (horizontally) from the WRT's last waypoint
+        ``X_WH* = X_WO X_OH[-1]``, or fewer than :data:`REORIENT_MIN_FINGERS` fingers stopped on a contact."""
+        X_grasp = memory.request.wrt.instantiate(memory.request.X_WO)[-1]
+        off = float(np.linalg.norm(self._kin.hand_pose(arm_q)[:2, 3] - X_grasp[:2, 3]))
+        if off > REORIENT_GRASP_TOLERANCE_M:
+            return (f"did not turn the object: the hand stopped {100 * off:.1f} cm from the top grasp "
+                    f"(a contact before it), so it let go")
+        fingers = sum(memory.finger_by_contact)
+        if fingers < REORIENT_MIN_FINGERS:
+            return (f"did not turn the object: {fingers} finger(s) closed on it (at least "
+                    f"{REORIENT_MIN_FINGERS} hold it), so it let go")
+        return ""
+
     def _begin_turn(self, memory, t, arm_q):
-        """Raise the grasped object by :data:`REORIENT_RAISE_M`, turn it by the WRT's angle about the vertical
-        through the hand in steps of at most :data:`REORIENT_TURN_STEP_RAD` (re-orientation WRTs grasp from
-        above over the centre of mass), and set it down again."""
+        """Raise the grasped object by :data:`REORIENT_RAISE_M`, turn it by the WRT's angle ``delta`` about the
+        vertical through the hand in steps of at most :data:`REORIENT_TURN_STEP_RAD`, at most
+        :data:`REORIENT_TURN_SPEED_RAD_S`, and set it down again. Re-orientation WRTs grasp from above over the
+        centre of mass, so the vertical through the hand is the one through it: the turned hand poses are
+        ``X_WH_k = (Rz(k delta / n) R_WH, p_WH + RAISE z)``, a pure rotation about that vertical, the
+        position held (IK along the densely sampled path, so the hand does not sweep sideways)."""
         X_WH = self._kin.hand_pose(arm_q)
         angle = memory.request.wrt.reorientation_angle
         up = X_WH.copy()
@@ -615,9 +667,11 @@ class ExecutionMachine:
         try:
             q_path = self._kin.plan(np.stack(waypoints), arm_q)
         except self._unreachable as error:
-            self._finish(memory, t, STATUS_DONE, message=f"cannot turn the object: {error}")
+            memory.note = f"cannot turn the object, so it let go: {error}"
+            self._enter(memory, Phase.RELEASE, t)
             return
-        memory.path_q, memory.path_t = self._timed(q_path, self._config.approach_speed_m_s)
+        memory.path_q, memory.path_t = self._timed(q_path, self._config.approach_speed_m_s,
+                                                   min(self._config.rotation_speed_rad_s, REORIENT_TURN_SPEED_RAD_S))
         self._enter(memory, Phase.TURN, t)
 
     def _turn(self, memory, t, arm_q, hand_q, tactile):
@@ -625,31 +679,56 @@ class ExecutionMachine:
         (to ``release``) ``settle_time_s`` after its end time."""
         elapsed = self._follow_path(memory, t)
         if elapsed > memory.path_t[-1] + self._config.settle_time_s:
+            memory.turned = True
             self._enter(memory, Phase.RELEASE, t)
 
     def _release(self, memory, t, arm_q, hand_q, tactile):
-        """``release``: after ``turn``, the fingers open (as in ``open``); once open, a move up by
-        :data:`REORIENT_WITHDRAW_M` is planned, kept clear of the object where the turn left it
-        (:func:`turned_object_pose` about the hand's vertical; standing still if unreachable), and
+        """``release``: after ``turn`` (or after ``squeeze`` when the hand did not hold the top grasp), the
+        fingers open (as in ``open``); once open, the withdraw is planned (:meth:`_withdraw_path`) and
         ``withdraw`` begins."""
         if not self._open_fingers(memory, t, hand_q):
             return
-        away = self._kin.hand_pose(arm_q)
-        X_WO_turned = turned_object_pose(memory.request.X_WO, memory.request.wrt.reorientation_angle, away[:3, 3])
-        away[2, 3] += REORIENT_WITHDRAW_M
-        scene = TransitScene(X_WO_turned, np.array([memory.hand_cmd[0], 0.0, 0.0, 0.0]))
-        try:
-            q_path = self._kin.plan(away[None], arm_q, scene=scene)
-        except self._unreachable:
-            q_path = np.stack([arm_q, arm_q])
-        memory.path_q, memory.path_t = self._timed(q_path, self._config.approach_speed_m_s)
+        memory.path_q, memory.path_t = self._withdraw_path(memory, arm_q)
         self._enter(memory, Phase.WITHDRAW, t)
 
+    def _withdraw_path(self, memory, arm_q) -> tuple[np.ndarray, np.ndarray]:
+        """The open hand's way up and away from the object it let go of, timed: straight up by
+        :data:`REORIENT_WITHDRAW_M` at ``approach_speed_m_s``, then on straight up at ``transit_speed_m_s`` to
+        the height of the WRT's first waypoint (where its descent onto the object began). The next request's
+        retreat to the start then begins far above the object: from 8 cm above the lid, with the hand turned
+        by the re-orientation, the WAM's retreat swept the open fingers through the pitcher and knocked it
+        over. Falls back to the first part alone, or to standing still, where the arm cannot follow. The path
+        is kept clear of the object where the turn left it (:func:`turned_object_pose` about the hand's
+        vertical; where it was if it did not turn)."""
+        away = self._kin.hand_pose(arm_q)
+        X_WO = memory.request.X_WO
+        if memory.turned:
+            X_WO = turned_object_pose(X_WO, memory.request.wrt.reorientation_angle, away[:3, 3])
+        scene = TransitScene(X_WO, np.array([memory.hand_cmd[0], 0.0, 0.0, 0.0]))
+        away[2, 3] += REORIENT_WITHDRAW_M
+        clear = away.copy()
+        clear[2, 3] = max(away[2, 3], memory.request.wrt.instantiate(memory.request.X_WO)[0][2, 3])
+        for waypoints in ([away, clear], [away]):
+            try:
+                q_path = self._kin.plan(np.stack(waypoints), arm_q, scene=scene)
+                break
+            except self._unreachable:
+                q_path = None
+        if q_path is None:
+            return self._timed(np.stack([arm_q, arm_q]), self._config.approach_speed_m_s)
+        X_path = np.stack([self._kin.hand_pose(q) for q in q_path])
+        k = transit_end_index(X_path, away)       # the sample where the slow first part ends
+        rotation, v_max = self._config.rotation_speed_rad_s, self._kin.v_max
+        slow = time_path(q_path[: k + 1], X_path[: k + 1], self._config.approach_speed_m_s, rotation, v_max)
+        fast = time_path(q_path[k:], X_path[k:], self._config.transit_speed_m_s, rotation, v_max)
+        return q_path, np.concatenate([slow, slow[-1] + fast[1:]])
+
     def _withdraw(self, memory, t, arm_q, hand_q, tactile):
-        """``withdraw``: the open hand backs off upward; ends (to ``done``) after the path's end time."""
+        """``withdraw``: the open hand backs off upward (:meth:`_withdraw_path`); ends (to ``done``, with the
+        message why it did not turn the object if it did not) after the path's end time."""
         elapsed = self._follow_path(memory, t)
         if elapsed > memory.path_t[-1]:
-            self._finish(memory, t, STATUS_DONE)
+            self._finish(memory, t, STATUS_DONE, message=memory.note)
 
     # ------------------------------------------------------------------------------------ observation
     def _observation(self, memory: ExecutorMemory) -> Observation:
