@@ -188,3 +188,36 @@ def test_when_the_goal_grasp_is_out_of_the_wams_reach_rrg_info_reorients():
     assert not decision.final and decision.wrt.kind == "reorient"
     assert decision.wrt.reorientation_angle > 0            # turning back toward the reachable orientations
     assert "out of reach" in decision.reason
+
+
+def test_rrg_info_does_not_reorient_when_the_goal_grasp_is_in_reach():
+    """Re-orientation is for a goal grasp the arm cannot execute: with the goal in the WAM's reach at the MAP
+    pose and only re-orientations besides it, RRG-Info probes with the goal WRT instead of turning the
+    pitcher (the search values a turn's observations like a touch's, and repeated turns took the drill past
+    the belief's range)."""
+    from wrt_drake.scenario import scenario_from_dict
+    from wrt_drake.systems.closed_loop import goal_feasibility
+
+    spec = load_object("brita_pitcher")
+    geometry = object_geometry(spec)
+    feasible = goal_feasibility(scenario_from_dict({"robot": "wam", "object": "brita_pitcher"}), goal_wrt(spec))
+    assert feasible((0.0, 0.0, 0.0))
+    wrts = [w for w in wrt_set(spec, geometry, robot="wam") if w.kind in ("goal", "reorient")]
+    assert [w.kind for w in wrts].count("reorient") >= 2
+    grid = PoseGrid.around((0.0, 0.0, 0.0), (0.02, 0.02, np.deg2rad(20.0)), shape=(11, 11, 13))
+    search = prepare_search(wrts, signed_distance_grid(geometry), grid, np.array([0.02, 0.02, np.deg2rad(20.0)]),
+                            goal_grasp_region(spec), feasible=feasible, com_O=geometry.center_of_mass)
+    spread = np.zeros(grid.shape)
+    centre = grid.index_of((0.0, 0.0, 0.0))
+    spread[centre[0] - 3:centre[0] + 4, centre[1] - 3:centre[1] + 4, centre[2] - 1:centre[2] + 2] = 1.0
+    offered = []
+    real_search = search.search
+
+    def recording_search(p, depth, grid=None, allowed=None):
+        offered.append([search.actions[j].wrt.kind for j in allowed])
+        return real_search(p, depth, grid=grid, allowed=allowed)
+
+    search.search = recording_search
+    decision = RrgInfo(search, delta=0.1, depth=1).decide(Belief(grid, spread / spread.sum()), actions_taken=0)
+    assert offered == [["goal"]], offered
+    assert not decision.final and decision.wrt.kind == "goal", decision.reason

@@ -25,7 +25,7 @@ import numpy as np
 from wrt_drake.belief.grid import Belief
 from wrt_drake.planning.risk import risk
 from wrt_drake.task.goal import GoalRegion
-from wrt_drake.task.wrt import WorldRelativeTrajectory
+from wrt_drake.task.wrt import REORIENT, WorldRelativeTrajectory
 
 MAX_ACTIONS = 10
 
@@ -155,7 +155,11 @@ class RrgInfo:
         if final is not None:  # confident, but the arm cannot execute the goal grasp here: re-orient first
             rho = final.risk
         search = self.search_for(belief.grid)
+        # Re-orientation is for a goal grasp the arm cannot execute (the paper's second case): where it can,
+        # turning the object only moves it (the search valued repeated turns like touches, and the drill was
+        # turned past the belief's range).
         allowed = [j for j, a in enumerate(search.actions) if a.wrt.name not in exclude
+                   and not (feasible and a.wrt.kind == REORIENT)
                    and (self.wrt_feasible is None or (feasible if j == 0 else self.wrt_feasible(a.wrt, w_hat)))]
         if not allowed:
             return Decision(self.goal, w_hat, final=True, risk=rho, reason="no executable WRT left: goal grasp")
