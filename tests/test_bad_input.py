@@ -24,7 +24,7 @@ from wrt_drake.scenario import Scenario, load_scenario
 from wrt_drake.typed_yaml import ConfigError
 
 #: Options whose values may be negative (their negative bad value is a huge one).
-SIGNED_OPTIONS = {("simulate", "--offset")}
+SIGNED_OPTIONS = {("simulate", "--offset"), ("reach", "--wam-base")}
 #: What each command needs besides the swept option to get as far as reading it ({tmp}: the test's folder).
 REQUIRED = {"calibrate-goal": ["--object", "box"], "diagnose": ["--object", "box"],
             "diagram": ["--out", "{tmp}/diagram.svg"], "experiment": ["--out", "{tmp}/campaign"]}

@@ -400,7 +400,7 @@ class WristLimitedArm(HandMadeArm):
         super().__init__()
         self.yaw_max = yaw_max
 
-    def plan(self, X_WH_waypoints, q_from, max_joint_jump=0.35, names=None):
+    def plan(self, X_WH_waypoints, q_from, max_joint_jump=0.35, names=None, scene=None):
         for X in X_WH_waypoints:
             if abs(math.atan2(X[1, 0], X[0, 0])) > self.yaw_max:
                 raise OutOfReach("the wrist is at its limit")
