@@ -108,3 +108,9 @@ def test_reach_command_reports_json_and_fails_when_a_goal_is_short(capsys):
 def test_reach_command_names_an_unknown_object(capsys):
     assert main(["reach", "--object", "teapot", "--no-progress"]) == 2
     assert "teapot" in capsys.readouterr().err
+
+
+def test_reach_command_refuses_a_mount_that_cannot_reach_the_start_pose(capsys):
+    assert main(["reach", "--object", "can", "--wam-base", "2.5", "0", "0", "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "cannot reach the start pose" in err and "--wam-base" in err and "Traceback" not in err

@@ -91,9 +91,17 @@ def main(args) -> int:
     if not args.no_progress and sys.stderr.isatty():
         from tqdm import tqdm
         bar = tqdm(total=len(scenarios), desc="objects", unit="object", file=sys.stderr)
+    from wrt_drake.systems.kinematics import Unreachable
+
     reports = []
     for scenario in scenarios:
-        reports.append(object_report(scenario, args.points, args.levels))
+        try:
+            reports.append(object_report(scenario, args.points, args.levels))
+        except Unreachable as error:    # the mount cannot even reach the common start pose
+            if bar is not None:
+                bar.close()
+            print(f"wrt-drake reach: error: {error}; choose another --wam-base", file=sys.stderr)
+            return 2
         if bar is not None:
             bar.update(1)
     if bar is not None:
