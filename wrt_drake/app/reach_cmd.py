@@ -14,7 +14,6 @@ import dataclasses
 import json
 import sys
 
-
 from wrt_drake.app.option_types import PROBABILITY, Bounded
 from wrt_drake.scenario import UNCERTAINTY_LEVELS
 
