@@ -6,6 +6,7 @@ import pytest
 from wrt_drake import poses
 from wrt_drake.scenario import scenario_from_dict
 from wrt_drake.systems.closed_loop import run_episode
+from decision_stub import LogOnlyDecision
 
 SEEDS = range(6)
 
@@ -161,23 +162,6 @@ class _Clock:
         return self.t
 
 
-class _Decision:
-    """The decision system's log API, without a diagram (its context is ignored)."""
-
-    def __init__(self):
-        from wrt_drake.systems.decision import EpisodeLog
-        self._log = EpisodeLog()
-
-    def GetMyMutableContextFromRoot(self, root_context):
-        return None
-
-    def log(self, context):
-        return self._log
-
-    def end_episode(self, context, status, reason=""):
-        self._log.done, self._log.status, self._log.reason = True, status, reason
-
-
 def test_an_episode_without_a_request_ends_at_its_time_limit_naming_it():
     from types import SimpleNamespace
 
@@ -186,7 +170,7 @@ def test_an_episode_without_a_request_ends_at_its_time_limit_naming_it():
     scenario = scenario_from_dict({"execution": {"timeout_s": 2.0}})
     assert episode_time_limit_s(scenario) == 24.0        # twelve executor time-outs
     runner = SimpleNamespace(context=_Clock(), scenario=scenario)
-    decision = _Decision()
+    decision = LogOnlyDecision()
     watch = EpisodeWatch(runner, decision, episode_time_limit_s(scenario))
     for t in (0.0, 10.0, 24.0):                          # no request yet, but within the limit
         runner.context.t = t

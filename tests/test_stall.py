@@ -21,6 +21,7 @@ from wrt_drake.scenario import scenario_from_dict
 from wrt_drake.systems.decision import DecisionProcedureSystem
 from wrt_drake.systems.episode_step import UNREACHABLE
 from wrt_drake.systems.executor import ActionRequest, ExecutionResult
+from decision_stub import LogOnlyDecision
 
 GOAL = SimpleNamespace(name="goal", kind="goal")
 PROBE = SimpleNamespace(name="side_touch", kind="info")
@@ -108,20 +109,6 @@ class _Log(SimpleNamespace):
     pass
 
 
-class _Decision:
-    def __init__(self, log):
-        self._log = log
-
-    def GetMyMutableContextFromRoot(self, root_context):
-        return None
-
-    def log(self, context):
-        return self._log
-
-    def end_episode(self, context, status, reason=""):
-        self._log.done, self._log.status, self._log.reason = True, status, reason
-
-
 class _Executor:
     def __init__(self, completed):
         self.completed = completed
@@ -141,7 +128,7 @@ def test_the_watch_accounts_for_requests_that_ended_between_two_observation_poin
     runner = SimpleNamespace(context=clock, scenario=scenario, executor=_Executor(completed), executor_context=None,
                              X_WO=lambda: np.eye(4), X_WH=lambda: np.eye(4))
     log = _Log(done=False, status="running", reason="", request=current)
-    watch = EpisodeWatch(runner, _Decision(log), time_limit_s=24.0)
+    watch = EpisodeWatch(runner, LogOnlyDecision(log), time_limit_s=24.0)
     assert watch.observe() is None
     assert watch.request_id == 3 and watch.watch is not None and watch.watch.request_id == 3
     assert [note.split(":")[0] for note in watch.notes] == ["step 0", "step 1", "step 2"]
@@ -156,7 +143,7 @@ def test_an_episode_the_decision_procedure_ends_has_its_reason_among_the_notes()
     clock = SimpleNamespace(get_time=lambda: 1.0)
     runner = SimpleNamespace(context=clock, scenario=scenario, executor=_Executor([]), executor_context=None)
     log = _Log(done=True, status="unreachable", reason="no WRT it can choose is reachable", request=None)
-    watch = EpisodeWatch(runner, _Decision(log), time_limit_s=24.0)
+    watch = EpisodeWatch(runner, LogOnlyDecision(log), time_limit_s=24.0)
     assert watch.observe() == "episode over: unreachable"
     assert watch.observe() == "episode over: unreachable"
     assert watch.notes == ["no WRT it can choose is reachable"]
