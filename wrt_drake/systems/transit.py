@@ -40,7 +40,7 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.geometry import Box, CollisionFilterDeclaration, GeometrySet, ProximityProperties
-from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.math import RigidTransform
 from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.planning import CollisionCheckerParams, RobotDiagramBuilder, SceneGraphCollisionChecker
 from pydrake.solvers import Solve
@@ -52,6 +52,7 @@ from wrt_drake.objects.spec import ObjectSpec
 from wrt_drake.robot import barrett, hand_layout
 from wrt_drake.scenario import TABLE_CENTRE_XY_M, TABLE_SIZE_M
 from wrt_drake.systems.kinematics import ArmKinematics, Unreachable
+from wrt_drake.systems.wam_kinematics import constrain_hand_pose
 from wrt_drake.task.execution_machine import TransitScene
 
 TRANSIT_MARGIN_M = 0.05
@@ -203,12 +204,7 @@ class TransitPlanner:
         q_seed = self.full_configuration(q_near, scene)
         self._plant.SetPositions(self._plant_context, q_seed)
         ik = InverseKinematics(self._plant, self._plant_context, with_joint_limits=True)
-        target = RigidTransform(np.asarray(X_WH))
-        p = target.translation()
-        ik.AddPositionConstraint(self._palm, np.zeros(3), self._plant.world_frame(),
-                                 p - position_tolerance_m, p + position_tolerance_m)
-        ik.AddOrientationConstraint(self._palm, RotationMatrix(), self._plant.world_frame(), target.rotation(),
-                                    orientation_tolerance_rad)
+        constrain_hand_pose(ik, self._plant, self._palm, X_WH, position_tolerance_m, orientation_tolerance_rad)
         ik.AddMinimumDistanceLowerBoundConstraint(self.margin_m + VIA_EXTRA_CLEARANCE_M, VIA_INFLUENCE_M)
         program, q_vars = ik.get_mutable_prog(), ik.q()
         fixed = np.setdiff1d(np.arange(len(q_seed)), self._arm_slots)

@@ -61,6 +61,19 @@ _IK_CACHE: OrderedDict = OrderedDict()
 _DRAKE_IK: dict[bytes, "DrakeWamIk"] = {}   # the fallback solver per base pose
 
 
+def constrain_hand_pose(ik: InverseKinematics, plant, palm_frame, X_WH: np.ndarray, position_tolerance_m: float,
+                        orientation_tolerance_rad: float) -> None:
+    """Constrain ``ik`` to put the hand frame H (``palm_frame``) at ``X_WH``: its origin within
+    ``position_tolerance_m`` of ``p_WH`` on each axis, its rotation within ``orientation_tolerance_rad`` of
+    ``R_WH``."""
+    target = RigidTransform(np.asarray(X_WH))
+    p = target.translation()
+    ik.AddPositionConstraint(palm_frame, np.zeros(3), plant.world_frame(),
+                             p - position_tolerance_m, p + position_tolerance_m)
+    ik.AddOrientationConstraint(palm_frame, RotationMatrix(), plant.world_frame(), target.rotation(),
+                                orientation_tolerance_rad)
+
+
 def clear_ik_cache():
     """Forget every cached IK answer (for benchmarks that time the solves themselves)."""
     _IK_CACHE.clear()
@@ -104,12 +117,7 @@ class DrakeWamIk:
         """Joint angles putting H at ``X_WH`` within the tolerances, of least ``|q - q_seed|``; None when the
         optimiser finds no solution."""
         ik = InverseKinematics(self._plant, self._context, with_joint_limits=True)
-        target = RigidTransform(np.asarray(X_WH))
-        p = target.translation()
-        ik.AddPositionConstraint(self._palm, np.zeros(3), self._plant.world_frame(),
-                                 p - POSITION_TOLERANCE_M, p + POSITION_TOLERANCE_M)
-        ik.AddOrientationConstraint(self._palm, RotationMatrix(), self._plant.world_frame(), target.rotation(),
-                                    ORIENTATION_TOLERANCE_RAD)
+        constrain_hand_pose(ik, self._plant, self._palm, X_WH, POSITION_TOLERANCE_M, ORIENTATION_TOLERANCE_RAD)
         q_vars = ik.q()
         program = ik.get_mutable_prog()
         seed_full = self._full(np.asarray(q_seed, dtype=float))
