@@ -45,7 +45,7 @@ def cooler_wam():
 
 
 def preshape_scene(wrt, X_WO):
-    return TransitScene(X_WO, np.array([wrt.spread, wrt.preshape_inner, wrt.preshape_inner, wrt.preshape_inner]))
+    return TransitScene(X_WO, wrt.preshape_command())
 
 
 def fine_samples(q_path):

@@ -239,7 +239,7 @@ def _read_nominal(path_file, offsets) -> NominalObservations | None:
 def _compute_nominal(wrt, sdf, offsets) -> NominalObservations:
     """The nominal observations of ``wrt`` at ``offsets`` (no cache): the kernel run over every offset."""
     samples = _sensed_samples(SAMPLE_SPACING_M)
-    preshape = np.array(hand_layout.expand_command([wrt.spread] + [wrt.preshape_inner] * 3))
+    preshape = np.array(hand_layout.expand_command(wrt.preshape_command()))
     path, _ = densify_cartesian(wrt.X_OH, max_step=PATH_STEP_M, max_angle_step=0.02)
     arm_points, arm_labels, arm_groups, arm_centres, arm_radii = _groups(
         *_points_in_hand(samples, list(samples), preshape[None]))

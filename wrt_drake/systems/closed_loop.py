@@ -80,6 +80,7 @@ def wrt_feasibility(scenario: Scenario, object_spec=None):
     if scenario.robot != "wam":
         return None
     from wrt_drake.systems.kinematics import Unreachable
+    from wrt_drake.systems.reachability import checkpoints
     from wrt_drake.systems.station import make_kinematics
     from wrt_drake.task.execution_machine import TransitScene
 
@@ -91,14 +92,9 @@ def wrt_feasibility(scenario: Scenario, object_spec=None):
         key = (wrt.name, *np.round(np.asarray(w_hat, dtype=float) * [1000, 1000, 100]).astype(int))
         if key not in cache:
             X_WO = poses.planar_pose_matrix(*w_hat)
-            waypoints = wrt.instantiate(X_WO)
-            scene = TransitScene(X_WO, np.array([wrt.spread] + [wrt.preshape_inner] * 3))
-            if wrt.kind == "goal":
-                lift = waypoints[-1].copy()
-                lift[2, 3] += lift_m
-                waypoints = np.concatenate([waypoints, lift[None]])
+            scene = TransitScene(X_WO, wrt.preshape_command())
             try:
-                kinematics.plan(waypoints, kinematics.q_start, scene=scene)
+                kinematics.plan(checkpoints(wrt, X_WO, lift_m), kinematics.q_start, scene=scene)
                 cache[key] = True
             except Unreachable:
                 cache[key] = False

@@ -429,7 +429,7 @@ class ExecutionMachine:
 
     def _begin_preshape(self, memory: ExecutorMemory, t: float):
         wrt = memory.request.wrt
-        memory.hand_cmd = np.array([wrt.spread, wrt.preshape_inner, wrt.preshape_inner, wrt.preshape_inner])
+        memory.hand_cmd = wrt.preshape_command()
         memory.arm_cmd = self._kin.q_start.copy()
         self._enter(memory, Phase.PRESHAPE, t)
 

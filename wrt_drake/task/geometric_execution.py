@@ -105,8 +105,7 @@ class GeometricExecutor:
     def execute(self, wrt: WorldRelativeTrajectory, X_WO_assumed: np.ndarray, w_true) -> Observation:
         """The observation of ``wrt`` instantiated at ``X_WO_assumed`` when the object is at ``w_true``."""
         X_OW = poses.invert(poses.planar_pose_matrix(*w_true))
-        preshape = np.array(hand_layout.expand_command(
-            [wrt.spread, wrt.preshape_inner, wrt.preshape_inner, wrt.preshape_inner]))
+        preshape = np.array(hand_layout.expand_command(wrt.preshape_command()))
         waypoints = np.concatenate([self.X_WH_start[None], wrt.instantiate(X_WO_assumed)])
         samples, _ = densify_cartesian(waypoints, max_step=self.step, max_angle_step=0.02)
         all_links = list(self._samples)

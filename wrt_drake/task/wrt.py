@@ -48,6 +48,11 @@ class WorldRelativeTrajectory:
         """``tau(w)``: the hand waypoints in world, ``X_WH_k = X_WO @ X_OH_k`` (K, 4, 4)."""
         return np.einsum("ij,kjl->kil", np.asarray(X_WO, dtype=float), self.X_OH)
 
+    def preshape_command(self) -> np.ndarray:
+        """The hand command held during the motion, ``[spread, f1, f2, f3]`` (rad): the finger spread and every
+        inner joint at ``preshape_inner``."""
+        return np.array([self.spread, self.preshape_inner, self.preshape_inner, self.preshape_inner])
+
     @property
     def X_OH_final(self) -> np.ndarray:
         return self.X_OH[-1]
