@@ -32,6 +32,12 @@ goal_grasp:
   # open fingers swept into the object or the table during the transit).
   approach: {direction: [1, 0, 1], distance_m: 0.15}
   tolerance: {x_m: 0.035, y_m: 0.012, theta_deg: 10}
+  # On the WAM the palm stops 3 mm higher (0.473 m). At 0.470 the fingertips' lowest point, reached at an
+  # inner angle of 1.06 rad, passes 0.07 mm inside the lid's top (66 mm either side of the bar): the gantry,
+  # within 0.1 mm of the pose, closes past it; the WAM's hand, 2 mm below the pose when the fingers begin to
+  # close (its joints overshoot the end of the approach and settle over 0.3 s), stopped two or three
+  # fingertips on the lid, and the hand lifted without the cooler. 3 mm back, all three fingers close round the bar.
+  wam_backoff_m: 0.003
   # W_G: the grasp displacements (object off the pose the goal WRT is instantiated at) that still end
   # inside the tolerance and hold, every corner checked on the floating hand by
   # `wrt-drake calibrate-goal --object cooler`; the risk counts this box as success.

@@ -188,7 +188,7 @@ class HardwareStation:
 
     def goal_wrt(self):
         from wrt_drake.task.object_goal import goal_wrt
-        return goal_wrt(self.object_spec)
+        return goal_wrt(self.object_spec, self.scenario.robot)
 
     @property
     def X_WO_nominal(self) -> np.ndarray:

@@ -30,6 +30,8 @@ The schema (units SI unless a key says ``_deg``; every number must be finite)::
       spread_deg: 0                # optional, within [0, 180]
       approach: {direction: [0, 0, 1], distance_m: 0.10}   # optional; direction (in H) non-zero
       tolerance: {x_m: ..., y_m: ..., theta_deg: ...}      # required, each > 0
+      wam_backoff_m: 0.003         # optional (default 0), >= 0: the WAM's grasp stops this far back along
+                                   #   the palm normal (see GoalGrasp.wam_backoff_m)
 
 Each kind of piece allows only its own size keys. The loader is strict on purpose: an unknown key, a
 missing required key or a bad value raises :class:`ObjectSpecError` naming the file and the key path,
@@ -278,14 +280,26 @@ class GoalGrasp:
     #: absent, ``tolerance`` itself. Its ``center`` lets the box be lopsided (a guarded approach forgives an
     #: object further away more than one nearer).
     offset_tolerance: OffsetTolerance | None = None
+    #: How far the WAM's grasp stops short of ``pose`` along the palm normal (m, >= 0; default 0, the same
+    #: grasp on both robots): ``X_OH_wam = X_OH T(0, 0, -wam_backoff_m)``, the palm moved back along -z_H.
+    #: The gantry puts the hand within 0.1 mm of a commanded pose; the WAM's position-controlled joints
+    #: within about 2 mm (the arm overshoots the end of the approach by ~2 mm along it and settles over
+    #: ~0.3 s, the wrist gives under the fingers' forces), so a grasp whose fingertips sweep close past a
+    #: surface needs that clearance on the arm. ``tolerance`` still judges the grasp about ``pose``.
+    wam_backoff_m: NonNegativeFloat = 0.0
 
-    def X_OH(self) -> np.ndarray:
-        """The grasp pose as a 4x4 transform (hand frame H in object frame O)."""
-        return self.pose.matrix()
+    def X_OH(self, robot: str = "floating") -> np.ndarray:
+        """The grasp pose as a 4x4 transform (hand frame H in object frame O) on ``robot``: ``pose``, backed
+        off along the palm normal by ``wam_backoff_m`` on the WAM."""
+        x = self.pose.matrix()
+        if robot == "wam" and self.wam_backoff_m > 0.0:
+            x[:3, 3] -= x[:3, 2] * self.wam_backoff_m
+        return x
 
-    def X_OH_start(self) -> np.ndarray:
-        """Where the goal WRT starts: X_OH moved back by ``distance_m`` against the approach direction."""
-        x = self.X_OH()
+    def X_OH_start(self, robot: str = "floating") -> np.ndarray:
+        """Where the goal WRT starts on ``robot``: :meth:`X_OH` moved back by ``distance_m`` against the
+        approach direction."""
+        x = self.X_OH(robot)
         d = np.asarray(self.approach.direction, dtype=float)
         x[:3, 3] -= x[:3, :3] @ d * self.approach.distance_m
         return x

@@ -67,7 +67,7 @@ def object_wrts(spec, geometry, robot: str = "floating") -> list:
     try:
         from wrt_drake.task.wrt_library import wrt_set
     except ImportError:  # pragma: no cover - the library is optional for the goal-only procedures
-        return [goal_wrt(spec)]
+        return [goal_wrt(spec, robot)]
     return wrt_set(spec, geometry, robot)
 
 
@@ -114,7 +114,8 @@ def make_procedure(policy: str, spec, target_success: float, depth: int = 2, est
     """The decision procedure called ``policy`` for the object ``spec``; the risk threshold is
     ``delta = 1 - target_success``. The RRG-Info procedures need the estimator (its geometry) and the prior
     (its grid and spread) to prepare their search, and the scenario (its robot) to judge reachability."""
-    goal, region = goal_wrt(spec), goal_offset_region(spec)
+    robot = scenario.robot if scenario is not None else "floating"
+    goal, region = goal_wrt(spec, robot), goal_offset_region(spec)
     delta = 1.0 - target_success
     lift_held = scenario is not None and scenario.decision.lift_held_grasp
     if policy == "open-loop":
@@ -126,7 +127,6 @@ def make_procedure(policy: str, spec, target_success: float, depth: int = 2, est
         # when reachability is modelled (the WAM); the floating hand reaches every goal grasp.
         wrt_feasible = wrt_feasibility(scenario, spec) if scenario is not None else None
         feasible = None if wrt_feasible is None else (lambda w_hat: wrt_feasible(goal, w_hat))
-        robot = scenario.robot if scenario is not None else "floating"
         wrts = [w for w in object_wrts(spec, object_geometry(spec), robot) if feasible is not None or w.kind != "reorient"]
         leaf = "entropy" if policy == "rrg-info-entropy" else "risk"
 

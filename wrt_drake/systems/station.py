@@ -82,9 +82,9 @@ class SimulatedStation:
             self.diagram.GetMutableSubsystemContext(self.hand_interpolator, station_context), targets)
 
     def goal_wrt(self):
-        """The object's goal WRT ``tau*``."""
+        """The object's goal WRT ``tau*`` for the scenario's robot."""
         from wrt_drake.task.object_goal import goal_wrt
-        return goal_wrt(self.object_spec)
+        return goal_wrt(self.object_spec, self.scenario.robot)
 
     @property
     def X_WO_nominal(self) -> np.ndarray:

@@ -10,10 +10,12 @@ from wrt_drake.task.goal import GoalRegion
 from wrt_drake.task.wrt import GOAL, WorldRelativeTrajectory
 
 
-def goal_wrt(spec: ObjectSpec) -> WorldRelativeTrajectory:
-    """``tau*``: from the stand-off pose straight along the approach direction to the goal grasp."""
+def goal_wrt(spec: ObjectSpec, robot: str = "floating") -> WorldRelativeTrajectory:
+    """``tau*`` on ``robot``: from the stand-off pose straight along the approach direction to the goal grasp
+    (on the WAM backed off by the grasp's ``wam_backoff_m``, :meth:`~wrt_drake.objects.spec.GoalGrasp.X_OH`)."""
     grasp = spec.goal_grasp
-    return WorldRelativeTrajectory(name="goal", kind=GOAL, X_OH=np.stack([grasp.X_OH_start(), grasp.X_OH()]),
+    return WorldRelativeTrajectory(name="goal", kind=GOAL,
+                                   X_OH=np.stack([grasp.X_OH_start(robot), grasp.X_OH(robot)]),
                                    spread=np.deg2rad(grasp.spread_deg),
                                    description=f"goal grasp of the {spec.name}")
 

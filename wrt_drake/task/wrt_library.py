@@ -328,7 +328,7 @@ def wrt_set(spec: ObjectSpec, geometry=None, robot: str = "floating") -> list[Wo
     ``geometry`` (its ObjectGeometry; built from ``spec`` when not given)."""
     if robot not in ROBOTS:
         raise ValueError(f"unknown robot {robot!r}; choose from {', '.join(ROBOTS)}")
-    wrts = [goal_wrt(spec)]
+    wrts = [goal_wrt(spec, robot)]
     path = wrt_dir() / f"{spec.name}.yaml"
     if path.is_file():
         wrts += load_wrt_file(path, spec.name, robot)
