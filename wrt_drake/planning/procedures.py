@@ -28,6 +28,11 @@ from wrt_drake.task.goal import GoalRegion
 from wrt_drake.task.wrt import REORIENT, WorldRelativeTrajectory
 
 MAX_ACTIONS = 10
+#: The most probable cells of the belief tried as the goal WRT's pose when the arm cannot execute it at the
+#: MAP pose (:func:`executable_goal_pose`).
+GOAL_POSE_CANDIDATES = 40
+#: A rotationally symmetric object's MAP pose is also tried turned by multiples of this (rad).
+SYMMETRIC_TURN_RAD = np.pi / 6
 
 #: The decision procedures by name, in the order tables and figures list them (see the module docstring).
 POLICIES = ("open-loop", "rrg-goal", "rrg-info", "rrg-info-entropy")
@@ -47,6 +52,56 @@ class Decision:
     risk: float
     reason: str
     in_place: bool = False
+
+
+def executable_goal_pose(belief: Belief, region: GoalRegion, goal_feasible,
+                         candidates: int = GOAL_POSE_CANDIDATES) -> tuple[np.ndarray, float] | None:
+    """Where to instantiate the goal WRT when the arm cannot execute it at the MAP pose ``w_hat(b)``: the pose
+    ``w`` of least risk ``rho(tau*(w), b)`` at which ``goal_feasible(w)``, among the ``candidates`` most probable
+    cells of the belief (their canonical poses) and, for a rotationally symmetric object (every turn about its
+    axis is a goal, so ``rho(tau*(w_hat R_k), b) = rho(tau*(w_hat), b)``), the MAP pose turned by
+    ``k SYMMETRIC_TURN_RAD``. Returns ``(w, rho(tau*(w), b))``, or None when the arm reaches none of them.
+
+    The risks are computed first and the feasibility (inverse kinematics along the whole WRT, the costly part)
+    is asked in increasing order of risk, so the first feasible pose is the answer."""
+    w_hat = belief.map_pose()
+    flat = belief.p.ravel()
+    count = min(candidates, int(np.count_nonzero(flat)))
+    most = np.argsort(flat, kind="stable")[::-1][:count]
+    tried = [np.asarray(belief.grid.pose(np.unravel_index(i, belief.p.shape)), dtype=float) for i in most]
+    if region.symmetric:
+        turns = int(round(2 * np.pi / SYMMETRIC_TURN_RAD))
+        for k in range(1, turns):
+            theta = (w_hat[2] + k * SYMMETRIC_TURN_RAD + np.pi) % (2 * np.pi) - np.pi
+            tried.append(np.array([w_hat[0], w_hat[1], theta]))
+    scored = sorted((risk(belief, region, w), k) for k, w in enumerate(tried))
+    for rho, k in scored:
+        if goal_feasible(tried[k]):
+            return tried[k], rho
+    return None
+
+
+def _pose_words(w) -> str:
+    x, y, theta = (float(v) for v in w)
+    return f"x={x:+.3f} m, y={y:+.3f} m, theta={np.degrees(theta):+.1f} deg"
+
+
+def reachable_goal_decision(goal: WorldRelativeTrajectory, region: GoalRegion, belief: Belief, goal_feasible,
+                            delta: float, forced: bool, found=None) -> Decision | None:
+    """The final grasp when the goal WRT is out of reach at the MAP pose: at :func:`executable_goal_pose`
+    (or ``found``, its answer already computed), if that pose's risk is below ``delta`` or the action limit
+    has come (``forced``); else None (the procedure does something else: gathers information, or re-orients
+    the object)."""
+    found = executable_goal_pose(belief, region, goal_feasible) if found is None else found
+    if found is None:
+        return None
+    w, rho = found
+    if not (rho < delta or forced):
+        return None
+    why = f"risk {rho:.3f} < {delta:.3f}" if rho < delta else f"action limit; risk {rho:.3f} there"
+    return Decision(goal, w, final=True, risk=rho,
+                    reason=f"the goal grasp is out of reach at the MAP pose; grasp at the reachable pose "
+                           f"{_pose_words(w)} of the belief: {why}")
 
 
 def terminal_decision(goal: WorldRelativeTrajectory, region: GoalRegion, belief: Belief, actions_taken: int,
@@ -79,10 +134,18 @@ class OpenLoop:
 
     name = "open-loop"
 
-    def __init__(self, goal: WorldRelativeTrajectory, region: GoalRegion):
+    def __init__(self, goal: WorldRelativeTrajectory, region: GoalRegion, goal_feasible=None):
         self.goal, self.region = goal, region
+        #: ``goal_feasible(w_hat) -> bool``: can the arm execute the goal WRT at ``w_hat``? None: always.
+        self.goal_feasible = goal_feasible
 
     def decide(self, belief: Belief, actions_taken: int, exclude=frozenset(), held_at=None) -> Decision:
+        """The goal grasp at the MAP pose; where the arm cannot execute it there, at the reachable pose of
+        least risk (:func:`executable_goal_pose`)."""
+        if self.goal_feasible is not None and not self.goal_feasible(belief.map_pose()):
+            elsewhere = reachable_goal_decision(self.goal, self.region, belief, self.goal_feasible, 0.0, forced=True)
+            if elsewhere is not None:
+                return elsewhere
         return Decision(self.goal, belief.map_pose(), final=True, risk=risk(belief, self.region),
                         reason="open loop: one goal grasp")
 
@@ -93,19 +156,36 @@ class RrgGoal:
     name = "rrg-goal"
 
     def __init__(self, goal: WorldRelativeTrajectory, region: GoalRegion, delta: float,
-                 max_actions: int = MAX_ACTIONS, lift_held_grasp: bool = False):
+                 max_actions: int = MAX_ACTIONS, lift_held_grasp: bool = False, goal_feasible=None):
         if not 0.0 < delta < 1.0:
             raise ValueError(f"the risk threshold must be in (0, 1), got {delta}")
         self.goal, self.region, self.delta, self.max_actions = goal, region, delta, max_actions
         self.lift_held_grasp = lift_held_grasp
+        #: ``goal_feasible(w_hat) -> bool``: can the arm execute the goal WRT at ``w_hat``? None: always.
+        self.goal_feasible = goal_feasible
 
     def decide(self, belief: Belief, actions_taken: int, exclude=frozenset(), held_at=None) -> Decision:
-        """``held_at``: see :func:`terminal_decision` (used with ``lift_held_grasp``)."""
+        """``held_at``: see :func:`terminal_decision` (used with ``lift_held_grasp``). Where the arm cannot
+        execute the goal WRT at the MAP pose, the grasp and the probes go to the reachable pose of least risk
+        (:func:`executable_goal_pose`)."""
         final, rho = terminal_decision(self.goal, self.region, belief, actions_taken, self.delta, self.max_actions,
                                        held_at if self.lift_held_grasp else None)
+        w_hat = belief.map_pose()
+        if self.goal_feasible is not None and not (final is not None and final.in_place) \
+                and not self.goal_feasible(w_hat):
+            found = executable_goal_pose(belief, self.region, self.goal_feasible)
+            if found is not None:
+                w, rho_w = found
+                grasp = reachable_goal_decision(self.goal, self.region, belief, self.goal_feasible, self.delta,
+                                                actions_taken >= self.max_actions - 1, found=found)
+                if grasp is not None:
+                    return grasp
+                return Decision(self.goal, w, final=False, risk=rho_w,
+                                reason=f"the goal grasp is out of reach at the MAP pose; probe at the reachable "
+                                       f"pose {_pose_words(w)}: risk {rho_w:.3f} >= {self.delta:.3f}")
         if final is not None:
             return final
-        return Decision(self.goal, belief.map_pose(), final=False, risk=rho,
+        return Decision(self.goal, w_hat, final=False, risk=rho,
                         reason=f"risk {rho:.3f} >= {self.delta:.3f}")
 
 
@@ -150,8 +230,18 @@ class RrgInfo:
                                        self.max_actions, held_at if self.lift_held_grasp else None)
         w_hat = belief.map_pose()
         feasible = self.search.feasible is None or self.search.feasible(w_hat)
-        if final is not None and (final.in_place or feasible or actions_taken >= self.max_actions - 1):
+        forced = actions_taken >= self.max_actions - 1
+        if final is not None and (final.in_place or feasible):
             return final
+        if not feasible:
+            # The arm cannot execute the goal grasp at the MAP pose: grasp at a reachable pose of the belief if
+            # that is safe enough, or at the action limit; else gather information or re-orient.
+            elsewhere = reachable_goal_decision(self.goal, self.search.region, belief, self.search.feasible,
+                                                self.delta, forced)
+            if elsewhere is not None:
+                return elsewhere
+            if forced:
+                return final
         if final is not None:  # confident, but the arm cannot execute the goal grasp here: re-orient first
             rho = final.risk
         search = self.search_for(belief.grid)
@@ -162,6 +252,11 @@ class RrgInfo:
                    and not (feasible and a.wrt.kind == REORIENT)
                    and (self.wrt_feasible is None or (feasible if j == 0 else self.wrt_feasible(a.wrt, w_hat)))]
         if not allowed:
+            if not feasible:
+                elsewhere = reachable_goal_decision(self.goal, self.search.region, belief, self.search.feasible,
+                                                    self.delta, forced=True)
+                if elsewhere is not None:
+                    return elsewhere
             return Decision(self.goal, w_hat, final=True, risk=rho, reason="no executable WRT left: goal grasp")
         result = search.search(belief.p, self.depth, grid=belief.grid, allowed=allowed)
         wrt = search.actions[result.choice].wrt

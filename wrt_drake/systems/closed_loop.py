@@ -117,10 +117,12 @@ def make_procedure(policy: str, spec, target_success: float, depth: int = 2, est
     goal, region = goal_wrt(spec), goal_offset_region(spec)
     delta = 1.0 - target_success
     lift_held = scenario is not None and scenario.decision.lift_held_grasp
-    if policy == "open-loop":
-        return OpenLoop(goal, region)
-    if policy == "rrg-goal":
-        return RrgGoal(goal, region, delta=delta, lift_held_grasp=lift_held)
+    if policy in ("open-loop", "rrg-goal"):
+        # On the WAM the goal grasp goes to a reachable pose of the belief when the MAP pose is out of reach.
+        goal_feasible = goal_feasibility(scenario, goal, spec) if scenario is not None else None
+        if policy == "open-loop":
+            return OpenLoop(goal, region, goal_feasible=goal_feasible)
+        return RrgGoal(goal, region, delta=delta, lift_held_grasp=lift_held, goal_feasible=goal_feasible)
     if policy in ("rrg-info", "rrg-info-entropy"):
         # Re-orientation WRTs make a goal WRT the arm cannot reach feasible: they are searched over only
         # when reachability is modelled (the WAM); the floating hand reaches every goal grasp.
