@@ -152,3 +152,14 @@ def test_without_a_feasibility_model_the_procedures_grasp_at_the_map_pose(box):
         decision = procedure.decide(belief, actions_taken=FORCED)
         assert decision.final
         np.testing.assert_array_equal(decision.w_hat, belief.map_pose())
+
+
+def test_only_poses_below_the_risk_asked_for_are_checked(box):
+    """Before the action limit a detour is taken only below delta, so the arm is not asked about the rest
+    (each question is inverse kinematics along a whole WRT)."""
+    _, _, region = box
+    belief = _near_belief()
+    feasible = _reachable_beyond(belief.map_pose()[0] + GRID.spacing[0])
+    least = min(risk(belief, region, GRID.pose(idx)) for idx in zip(*np.nonzero(belief.p)))
+    assert executable_goal_pose(belief, region, feasible, below=least) is None
+    assert feasible.asked == []

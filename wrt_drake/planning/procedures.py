@@ -54,16 +54,18 @@ class Decision:
     in_place: bool = False
 
 
-def executable_goal_pose(belief: Belief, region: GoalRegion, goal_feasible,
-                         candidates: int = GOAL_POSE_CANDIDATES) -> tuple[np.ndarray, float] | None:
+def executable_goal_pose(belief: Belief, region: GoalRegion, goal_feasible, candidates: int = GOAL_POSE_CANDIDATES,
+                         below: float | None = None) -> tuple[np.ndarray, float] | None:
     """Where to instantiate the goal WRT when the arm cannot execute it at the MAP pose ``w_hat(b)``: the pose
     ``w`` of least risk ``rho(tau*(w), b)`` at which ``goal_feasible(w)``, among the ``candidates`` most probable
     cells of the belief (their canonical poses) and, for a rotationally symmetric object (every turn about its
     axis is a goal, so ``rho(tau*(w_hat R_k), b) = rho(tau*(w_hat), b)``), the MAP pose turned by
-    ``k SYMMETRIC_TURN_RAD``. Returns ``(w, rho(tau*(w), b))``, or None when the arm reaches none of them.
+    ``k SYMMETRIC_TURN_RAD``. Returns ``(w, rho(tau*(w), b))``, or None when the arm reaches none of them
+    (with ``below``: none of those whose risk is below it).
 
     The risks are computed first and the feasibility (inverse kinematics along the whole WRT, the costly part)
-    is asked in increasing order of risk, so the first feasible pose is the answer."""
+    is asked in increasing order of risk, so the first feasible pose is the answer; with ``below``, poses of
+    risk ``>= below`` are not asked about."""
     w_hat = belief.map_pose()
     flat = belief.p.ravel()
     count = min(candidates, int(np.count_nonzero(flat)))
@@ -76,6 +78,8 @@ def executable_goal_pose(belief: Belief, region: GoalRegion, goal_feasible,
             tried.append(np.array([w_hat[0], w_hat[1], theta]))
     scored = sorted((risk(belief, region, w), k) for k, w in enumerate(tried))
     for rho, k in scored:
+        if below is not None and rho >= below:
+            break
         if goal_feasible(tried[k]):
             return tried[k], rho
     return None
@@ -92,7 +96,8 @@ def reachable_goal_decision(goal: WorldRelativeTrajectory, region: GoalRegion, b
     (or ``found``, its answer already computed), if that pose's risk is below ``delta`` or the action limit
     has come (``forced``); else None (the procedure does something else: gathers information, or re-orients
     the object)."""
-    found = executable_goal_pose(belief, region, goal_feasible) if found is None else found
+    if found is None:
+        found = executable_goal_pose(belief, region, goal_feasible, below=None if forced else delta)
     if found is None:
         return None
     w, rho = found
