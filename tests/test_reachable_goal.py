@@ -11,7 +11,7 @@ from wrt_drake.objects.spec import load_object
 from wrt_drake.planning.procedures import (GOAL_POSE_CANDIDATES, MAX_ACTIONS, OpenLoop, RrgGoal, RrgInfo,
                                            executable_goal_pose, prepare_search)
 from wrt_drake.planning.risk import risk
-from wrt_drake.task.object_goal import goal_grasp_region, goal_wrt
+from wrt_drake.task.object_goal import goal_grasp_region, goal_offset_region, goal_wrt
 from wrt_drake.task.wrt_library import wrt_set
 
 pytestmark = pytest.mark.xdist_group("search")
@@ -163,3 +163,31 @@ def test_only_poses_below_the_risk_asked_for_are_checked(box):
     least = min(risk(belief, region, GRID.pose(idx)) for idx in zip(*np.nonzero(belief.p)))
     assert executable_goal_pose(belief, region, feasible, below=least) is None
     assert feasible.asked == []
+
+
+def test_on_an_adaptive_grid_window_rrg_info_reorients_a_pitcher_turned_out_of_reach():
+    """Seed 9102, trial 3: the pitcher 0.13 m nearer the WAM, turned 65 deg, its belief on the adaptive grid's
+    fine window (a few degrees wide). A 45 deg turn moves every cell off the window; the search used to model
+    that as no turn at all, so every WRT tied at risk 1 and the arm touched the body eight times and ended
+    ``unreachable``. Modelled as a turn of the whole belief, a re-orientation to where the arm reaches wins."""
+    from wrt_drake.belief.refinement import from_config
+    from wrt_drake.scenario import Scenario
+    from wrt_drake.systems.closed_loop import goal_feasibility
+
+    scenario = Scenario(robot="wam", object="brita_pitcher")
+    spec = load_object("brita_pitcher")
+    geometry = object_geometry(spec)
+    feasible = goal_feasibility(scenario, goal_wrt(spec), spec)
+    here = np.array([-0.13, 0.023, np.deg2rad(65.0)])
+    window = from_config(scenario.belief).window(here)
+    w_map = window.pose(tuple(n // 2 for n in window.shape))
+    assert not feasible(w_map)
+    wrts = wrt_set(spec, geometry, robot="wam")
+    sigma = np.asarray(window.half_extent) / 3.0
+    search = prepare_search(wrts, signed_distance_grid(geometry), window, sigma, goal_offset_region(spec),
+                            feasible=feasible, com_O=geometry.center_of_mass)
+    belief = Belief.gaussian(window, sigma / 2)
+    decision = RrgInfo(search, delta=0.1, depth=2, wrt_feasible=lambda wrt, w: True).decide(belief, actions_taken=1)
+    assert not decision.final and decision.wrt.kind == "reorient", decision.reason
+    turned = search.turned_pose(w_map, decision.wrt.reorientation_angle)
+    assert feasible(turned)

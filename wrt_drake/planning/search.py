@@ -138,12 +138,33 @@ class LookaheadSearch:
                 inside = np.maximum(inside, self._goal_offsets[turned])
         return max(0.0, float(1.0 - p @ inside))
 
-    def goal_feasible_at(self, support: np.ndarray, p: np.ndarray) -> bool:
-        return self.feasible is None or bool(self.feasible(self.index.cells[support[int(np.argmax(p))]]))
+    def goal_feasible_at(self, support: np.ndarray, p: np.ndarray, turn: float = 0.0) -> bool:
+        """Whether the arm can execute the goal WRT at the MAP pose of the belief, that pose turned by ``turn``
+        about the object's centre of mass (a re-orientation the grid could not hold, see :meth:`_turned`)."""
+        if self.feasible is None:
+            return True
+        w_hat = self.index.cells[support[int(np.argmax(p))]]
+        return bool(self.feasible(self.turned_pose(w_hat, turn) if turn else w_hat))
 
-    def _turned(self, support: np.ndarray, p: np.ndarray, angle: float) -> tuple[np.ndarray, np.ndarray]:
+    def turned_pose(self, w: np.ndarray, angle: float) -> np.ndarray:
+        """The planar pose ``w`` turned by ``angle`` about the object's centre of mass (its vertical axis):
+        the centre of mass ``c = p + R(theta) com_O`` stays, ``p' = c + R(angle) (p - c)``, ``theta' = theta +
+        angle``."""
+        x, y, theta = (float(v) for v in w)
+        c, s = np.cos(theta), np.sin(theta)
+        com_x, com_y = x + c * self.com_O[0] - s * self.com_O[1], y + s * self.com_O[0] + c * self.com_O[1]
+        ca, sa = np.cos(angle), np.sin(angle)
+        return np.array([com_x + ca * (x - com_x) - sa * (y - com_y), com_y + sa * (x - com_x) + ca * (y - com_y),
+                         float(poses.wrap_angle(theta + angle))])
+
+    def _turned(self, support: np.ndarray, p: np.ndarray, angle: float) -> tuple[np.ndarray, np.ndarray, float]:
         """The belief after a successful re-orientation: every cell's pose turned by ``angle`` about the
-        object's centre of mass, rounded to the grid (the search's model of a re-orientation WRT)."""
+        object's centre of mass, rounded to the grid (the search's model of a re-orientation WRT); and the turn
+        left to apply, 0. When every turned cell falls off the grid (an adaptive grid's window spans a few
+        degrees, a turn 45), the belief is kept on its cells and the whole ``angle`` is returned as the turn
+        left: a rigid turn of the whole belief leaves each cell's offset from the MAP pose nearly as it was
+        (exactly so about the centre of mass of the MAP pose), so the later risks and observations are those of
+        the unturned cells and only where the arm must reach moves (:meth:`goal_feasible_at`)."""
         cells = self.index.cells[support]
         c, s = np.cos(cells[:, 2]), np.sin(cells[:, 2])
         com_x = cells[:, 0] + c * self.com_O[0] - s * self.com_O[1]
@@ -156,10 +177,10 @@ class LookaheadSearch:
         flat = self.index.flat_index(x - centre[0], y - centre[1], poses.wrap_angle(theta - centre[2]))
         keep = flat >= 0                      # turned off the grid: that mass is lost to the model
         if not keep.any():
-            return support, p
+            return support, p, angle
         cells_new, inverse = np.unique(flat[keep], return_inverse=True)
         mass = np.bincount(inverse.ravel(), weights=p[keep])
-        return cells_new, mass / mass.sum()
+        return cells_new, mass / mass.sum(), 0.0
 
     def _merge_by_variance(self, support: np.ndarray, p: np.ndarray, obs: np.ndarray) -> np.ndarray:
         """Belief-dependent clustering (root only): observations whose resulting beliefs have similar
@@ -192,21 +213,23 @@ class LookaheadSearch:
         merged[seen] = target[inverse]
         return merged
 
-    def value(self, support: np.ndarray, p: np.ndarray, depth: int, root: bool = False) -> tuple[float, int, list]:
+    def value(self, support: np.ndarray, p: np.ndarray, depth: int, root: bool = False,
+              turn: float = 0.0) -> tuple[float, int, list]:
         """``(rho_depth(b), best WRT index, per-WRT values)`` for the belief with mass ``p`` on the cells
-        ``support`` (beliefs in the tree are sparse: an observation keeps only its cluster's cells)."""
+        ``support`` (beliefs in the tree are sparse: an observation keeps only its cluster's cells), turned by
+        ``turn`` beyond its grid (see :meth:`_turned`)."""
         self.nodes += 1
         offsets = self.index.of(self.index.cells[support[int(np.argmax(p))]], support)
         if depth == 0:
-            if self.leaf == "risk" and not self.goal_feasible_at(support, p):
+            if self.leaf == "risk" and not self.goal_feasible_at(support, p, turn):
                 return 1.0, -1, []
             return self.leaf_value(p, offsets, support), -1, []
-        values = [self.action_value(j, support, p, offsets, depth, root) for j in range(len(self.actions))]
+        values = [self.action_value(j, support, p, offsets, depth, root, turn) for j in range(len(self.actions))]
         best = int(np.argmin(values))
         return values[best], best, values
 
     def action_value(self, j: int, support: np.ndarray, p: np.ndarray, offsets: np.ndarray, depth: int,
-                     root: bool = False) -> float:
+                     root: bool = False, turn: float = 0.0) -> float:
         """``sum_o Pr(o | b, tau_j(b)) rho_{depth-1}(SE(b, o, tau_j(b)))`` for WRT ``j`` (``depth >= 1``)."""
         action = self.actions[j]
         obs = self._labels[j][offsets]
@@ -224,14 +247,15 @@ class LookaheadSearch:
             if total >= self.coverage * probs.sum():
                 break
         if not chosen:      # nothing predicted (all offsets pruned): the WRT is uninformative here
-            return self.value(support, p, depth - 1)[0]
+            return self.value(support, p, depth - 1, turn=turn)[0]
         expected = 0.0
         for c in chosen:
             keep = obs == c
-            child_support, child = support[keep], p[keep] / p[keep].sum()
+            child_support, child, child_turn = support[keep], p[keep] / p[keep].sum(), turn
             if action.wrt.kind == "reorient":
-                child_support, child = self._turned(child_support, child, action.wrt.reorientation_angle)
-            expected += probs[c] / total * self.value(child_support, child, depth - 1)[0]
+                child_support, child, left = self._turned(child_support, child, action.wrt.reorientation_angle)
+                child_turn = turn + left
+            expected += probs[c] / total * self.value(child_support, child, depth - 1, turn=child_turn)[0]
         return expected
 
     def _break_ties(self, support: np.ndarray, p: np.ndarray, depth: int, values: list, candidates) -> tuple:
