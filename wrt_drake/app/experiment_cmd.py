@@ -15,6 +15,14 @@ times each, the true pose drawn from the initial belief. Each finished trial is 
 DIR/results.jsonl (one JSON object per line); DIR/campaign.json records the campaign. Interrupted (Ctrl-C, a
 crash, a killed worker), it loses at most the trials in flight: run the same command with --resume to go on.
 
+Each trial is simulated directly (one Drake diagram), or with --through-lcm through the hardware interface: the
+controller on the LCM hardware station, the simulated robot (the sim-driver) on the far side of an in-process
+memq:// bus, advanced in lockstep. --world lab then makes the robot's world differ from the one the controller
+assumes, as a stand-in for a lab: hydroelastic contact, the object's friction and mass each scaled by a factor
+drawn in [0.7, 1.3] from the trial's seed, fingertip noise doubled, 10 ms of status latency (docs/design.md,
+"A lab-like world behind the bus"). The nominal world through the bus reproduces the direct episodes exactly.
+A folder holds one path and world: --resume refuses to mix them.
+
 Options not given come from --preset (default fig45), or with --resume from the campaign recorded in DIR.
 Exit status: 0 when every trial is recorded, 1 when some trial raised an error (recorded as
 "error: ..."), 2 on bad input, 130 when interrupted."""
@@ -29,11 +37,14 @@ examples:
       rrg-info:2 --trials 20 --target-success 0.5 0.9 --robot wam --seed 7 --out runs/mine
   wrt-drake experiment --preset fig6 --out runs/fig6 --scheduler tcp://10.0.0.5:8786   on a Dask cluster
   wrt-drake experiment --preset fig45 --out runs/fig45 --dry-run                       count the trials only
+  wrt-drake experiment --objects brita_pitcher power_drill --uncertainty high --strategies rrg-info:2 \
+      --trials 30 --robot wam --seed 9003 --through-lcm --world lab --out runs/wam_lab   the lab-like world
 
 strategies: open-loop, rrg-goal, rrg-info:D, rrg-info-entropy:D (D = lookahead depth; rrg-info alone means D=2).
 presets: quick (can, box; low; open-loop rrg-goal rrg-info:1; 2 trials), fig45 (all objects; low high;
   open-loop rrg-goal rrg-info:2; 100 trials; target 0.9), fig6 (power_drill; high; rrg-goal rrg-info:1,2,3
-  rrg-info-entropy:1; 100 trials; targets 0.1 ... 0.9)."""
+  rrg-info-entropy:1; 100 trials; targets 0.1 ... 0.9).
+worlds (with --through-lcm): nominal (the controller's model), lab (see above)."""
 
 
 #: Most trials per cell, and most local workers, a campaign accepts.
@@ -44,6 +55,7 @@ MAX_WORKERS = 512
 def add_parser(commands) -> argparse.ArgumentParser:
     from wrt_drake.app.option_types import PROBABILITY, SEED, Bounded
     from wrt_drake.experiments.campaign import PRESETS
+    from wrt_drake.hardware.world import WORLDS
     from wrt_drake.scenario import ROBOTS, UNCERTAINTY_LEVELS
 
     parser = commands.add_parser("experiment", help="run a campaign of episodes (the paper's Fig. 4-6) into a folder",
@@ -66,6 +78,13 @@ def add_parser(commands) -> argparse.ArgumentParser:
                         help="target success rates in (0, 1]; the risk threshold is 1 - P (several for Fig. 6)")
     parser.add_argument("--robot", choices=ROBOTS, help="floating (hand on a gantry, fast) or wam")
     parser.add_argument("--seed", type=SEED, metavar="S", help="campaign seed; every trial's seeds derive from it")
+    parser.add_argument("--through-lcm", action="store_true",
+                        help="run each trial through the hardware interface: the simulated robot behind an "
+                             "in-process LCM bus (default: the direct simulation)")
+    parser.add_argument("--world", choices=tuple(WORLDS), metavar="WORLD",
+                        help="the simulated robot's world behind the bus (needs --through-lcm): nominal (default, "
+                             "the controller's model) or lab (hydroelastic, friction and mass off by up to 30 %%, "
+                             "sensor noise x2, 10 ms status latency)")
     parser.add_argument("--workers", type=Bounded(int, 1, MAX_WORKERS), metavar="N",
                         help=f"local worker processes, 1 to {MAX_WORKERS} (default: all cores)")
     parser.add_argument("--scheduler", metavar="ADDRESS",
@@ -89,6 +108,8 @@ def campaign_from_args(args):
         "target_successes": tuple(args.target_success) if args.target_success else None,
         "robot": args.robot,
         "seed": args.seed,
+        "through_lcm": True if args.through_lcm else None,
+        "world": args.world,
     }
     preset = "quick" if args.quick else args.preset
     if args.resume and preset is None:
@@ -101,7 +122,7 @@ def campaign_from_args(args):
 def describe(campaign, trials: int) -> str:
     return (f"{trials} trials = {len(campaign.objects)} object(s) x {len(campaign.uncertainties)} level(s) x "
             f"{len(campaign.strategies)} strategy(ies) x {len(campaign.target_successes)} target(s) x "
-            f"{campaign.trials}; robot {campaign.robot}, seed {campaign.seed}\n"
+            f"{campaign.trials}; robot {campaign.robot}, seed {campaign.seed}; {campaign.path}\n"
             f"  objects: {' '.join(campaign.objects)}\n  uncertainty: {' '.join(campaign.uncertainties)}\n"
             f"  strategies: {' '.join(campaign.strategies)}\n"
             f"  target success: {' '.join(f'{t:g}' for t in campaign.target_successes)}")

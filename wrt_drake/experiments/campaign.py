@@ -15,7 +15,15 @@ the order of expansion, on which other trials the campaign holds, or on Python's
   trial index gets the same true pose for every strategy, target success and robot, so the strategies are
   compared on identical poses;
 - ``seed`` from the whole identity (object, uncertainty, strategy, target success, robot, index): the
-  episode's own seed (sensor noise).
+  episode's own seed (sensor noise; through the bus, the world's draws too).
+
+The path: by default each trial is simulated directly (one Drake diagram). ``through_lcm`` runs it through the
+hardware interface instead, the simulated robot on the far side of an in-process LCM bus
+(:mod:`wrt_drake.hardware.loopback`), in ``world`` (:data:`wrt_drake.hardware.world.WORLDS`: ``nominal``, the
+controller's own model, or ``lab``). Neither enters the seeds, so a trial through the bus has the same true pose
+and seeds as the same trial on the direct path, and the nominal world reproduces it exactly. Both are left out of
+the manifest and the records on the direct path in the nominal world (their defaults), so campaigns recorded
+before they existed read, resume and re-run unchanged.
 """
 
 from __future__ import annotations
@@ -25,6 +33,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from wrt_drake.hardware.world import NOMINAL, WORLDS
 from wrt_drake.planning.procedures import POLICIES, SEARCH_POLICIES
 from wrt_drake.scenario import ROBOTS, UNCERTAINTY_LEVELS
 
@@ -91,7 +100,8 @@ class Trial:
 
     ``target_success`` is the success rate the procedure aims for (risk threshold ``1 - target_success``);
     ``index`` is the trial's number within its cell (0-based); ``uncertainty`` a level of
-    :data:`wrt_drake.scenario.UNCERTAINTY_LEVELS`.
+    :data:`wrt_drake.scenario.UNCERTAINTY_LEVELS`; ``through_lcm`` and ``world``: the path (see the module
+    docstring).
     """
 
     object: str
@@ -102,6 +112,8 @@ class Trial:
     index: int
     seed: int
     pose_seed: int
+    through_lcm: bool = False
+    world: str = NOMINAL
 
     @property
     def trial_id(self) -> str:
@@ -118,11 +130,25 @@ class Trial:
         return Strategy.parse(self.strategy).depth
 
     def to_dict(self) -> dict:
-        return asdict(self) | {"trial_id": self.trial_id}
+        """The trial's fields and ``trial_id``; the path's only when not the default (direct, nominal world)."""
+        return _without_default_path(asdict(self)) | {"trial_id": self.trial_id}
 
     @staticmethod
     def from_dict(data: dict) -> "Trial":
-        return Trial(**{key: data[key] for key in Trial.__dataclass_fields__})
+        """The trial a :meth:`to_dict` (or a record) describes; absent path fields mean direct, nominal."""
+        fields = Trial.__dataclass_fields__
+        return Trial(**{key: data[key] for key in fields if key in data or key not in PATH_DEFAULTS})
+
+
+#: The path fields and their defaults (the direct simulation of the nominal world).
+PATH_DEFAULTS = {"through_lcm": False, "world": NOMINAL}
+
+
+def _without_default_path(data: dict) -> dict:
+    """``data`` without the path fields if they say the direct path in the nominal world (else with both)."""
+    if any(data[key] != value for key, value in PATH_DEFAULTS.items()):
+        return data
+    return {key: value for key, value in data.items() if key not in PATH_DEFAULTS}
 
 
 #: Ready-made campaigns; options given on the command line replace a preset's values.
@@ -165,6 +191,8 @@ class Campaign:
     robot: str = "floating"
     seed: int = 0
     version: int = field(default=FORMAT_VERSION)
+    through_lcm: bool = False
+    world: str = NOMINAL
 
     @staticmethod
     def from_preset(name: str, **overrides) -> "Campaign":
@@ -211,8 +239,14 @@ class Campaign:
             raise CampaignError(f"trials per cell must be a whole number >= 1, not {self.trials}")
         if int(self.seed) != self.seed or self.seed < 0:
             raise CampaignError(f"the campaign seed must be a whole number >= 0, not {self.seed}")
+        if self.world not in WORLDS:
+            raise CampaignError(f"unknown world {self.world!r}; choose from {', '.join(WORLDS)}")
+        if self.world != NOMINAL and not self.through_lcm:
+            raise CampaignError(f"world {self.world!r} is the simulated robot's behind the hardware interface; "
+                                f"it needs the path through the bus (--through-lcm)")
         return Campaign(objects=objects, uncertainties=levels, strategies=strategies, trials=int(self.trials),
-                        target_successes=targets, robot=self.robot, seed=int(self.seed), version=self.version)
+                        target_successes=targets, robot=self.robot, seed=int(self.seed), version=self.version,
+                        through_lcm=bool(self.through_lcm), world=self.world)
 
     def expand(self) -> list[Trial]:
         """Every trial of the campaign, in a fixed order: index, then level, object, strategy, target."""
@@ -228,12 +262,19 @@ class Campaign:
                                                spec.robot, index)
                             trials.append(Trial(object=name, uncertainty=level, strategy=strategy,
                                                 target_success=target, robot=spec.robot, index=index, seed=seed,
-                                                pose_seed=pose_seed))
+                                                pose_seed=pose_seed, through_lcm=spec.through_lcm,
+                                                world=spec.world))
         return trials
 
     def to_dict(self) -> dict:
-        """JSON-ready form (lists for tuples): what the manifest stores."""
-        return {key: list(value) if isinstance(value, tuple) else value for key, value in asdict(self).items()}
+        """JSON-ready form (lists for tuples): what the manifest stores (the path only when not the default)."""
+        return {key: list(value) if isinstance(value, tuple) else value
+                for key, value in _without_default_path(asdict(self)).items()}
+
+    @property
+    def path(self) -> str:
+        """How the trials run, for a terminal: ``direct simulation`` or ``through the LCM bus, world W``."""
+        return f"through the LCM bus, world {self.world}" if self.through_lcm else "direct simulation"
 
     @staticmethod
     def from_dict(data: dict) -> "Campaign":

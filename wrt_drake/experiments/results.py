@@ -18,7 +18,7 @@ import fcntl
 import json
 import math
 import os
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -156,7 +156,10 @@ def read_manifest(out_dir) -> Campaign | None:
 
 def manifest_differences(recorded: Campaign, wanted: Campaign) -> list[str]:
     """The fields in which two campaign specs differ, as ``field: recorded X, now Y`` lines."""
-    old, new = recorded.to_dict(), wanted.to_dict()
+    def every_field(campaign):   # defaults included (to_dict leaves the default path out), tuples as lists
+        return {key: list(value) if isinstance(value, tuple) else value for key, value in asdict(campaign).items()}
+
+    old, new = every_field(recorded), every_field(wanted)
     return [f"{key}: recorded {old.get(key)!r}, now {new.get(key)!r}"
             for key in sorted(set(old) | set(new)) if old.get(key) != new.get(key)]
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
-from wrt_drake.experiments.campaign import Campaign
+from wrt_drake.experiments.campaign import PATH_DEFAULTS, Campaign
 from wrt_drake.experiments.results import (ResultsError, append_record, campaign_lock, check_manifest,
                                            manifest_path, read_results, results_path, write_manifest)
 from wrt_drake.experiments.trial import run_trial
@@ -43,6 +43,23 @@ class CampaignOutcome:
     @property
     def complete(self) -> bool:
         return self.recorded >= self.total
+
+
+def record_path(record: dict) -> tuple[bool, str]:
+    """``(through_lcm, world)`` of a record; absent fields mean the direct path in the nominal world."""
+    return bool(record.get("through_lcm", PATH_DEFAULTS["through_lcm"])), record.get("world", PATH_DEFAULTS["world"])
+
+
+def check_paths(path: Path, records: list, campaign: Campaign) -> None:
+    """Raise :class:`ResultsError` if a record ran on another path or world than ``campaign`` (a trial's id does
+    not name them, so such records would silently mix worlds)."""
+    wanted = (campaign.through_lcm, campaign.world)
+    other = [record for record in records if record_path(record) != wanted]
+    if other:
+        through_lcm, world = record_path(other[0])
+        raise ResultsError(f"{path}: {len(other)} record(s) ran on another path than this campaign's "
+                           f"(e.g. {other[0]['trial_id']}: through_lcm {through_lcm}, world {world}; the campaign: "
+                           f"through_lcm {wanted[0]}, world {wanted[1]}); a folder holds one world, use another --out")
 
 
 def _append_uninterrupted(path: Path, record: dict) -> None:
@@ -93,6 +110,7 @@ def run_campaign(campaign: Campaign, out_dir, *, resume: bool = False, executor=
             problems.append(f"{len(foreign)} record(s) name trials outside this campaign (e.g. {foreign[0]}); ignored")
         recorded = existing.ids & wanted
         mine = [record for record in existing.records if record["trial_id"] in wanted]
+        check_paths(path, mine, campaign)
         outcome = CampaignOutcome(total=len(trials), recorded_before=len(recorded), problems=problems,
                                   successes=sum(bool(r.get("success")) for r in mine),
                                   errors=sum(r.get("status") == "error" for r in mine), results_file=path)

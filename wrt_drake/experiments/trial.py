@@ -19,6 +19,10 @@ The record (units SI, angles in the names' units):
 - ``code``: what ran it, ``{version, commit}``: the package's version and, from a git checkout, the commit
   (with ``+dirty`` when tracked files differ from it; None outside git), so a folder whose records were
   made by several commits (a resumed campaign) says which made which.
+- through the bus only (absent on the direct path): ``through_lcm`` (true), ``world`` (its name) and
+  ``world_draw`` (:meth:`~wrt_drake.hardware.world.WorldDraw.to_record`: ``contact_model``, ``friction_scale``,
+  ``mass_scale``, ``sensor_noise_scale``, ``status_latency_s``, ``status_delay_ticks``), the world the simulated
+  robot ran in.
 
 An exception inside a trial becomes a failed record with ``status = "error"``, so one bad trial does not
 stop a campaign; bad campaign *input* is refused earlier, by :meth:`Campaign.validated`.
@@ -156,20 +160,53 @@ def failure_reason(episode) -> str | None:
     return episode.status
 
 
+def trial_world(trial: Trial):
+    """The :class:`~wrt_drake.hardware.world.WorldDraw` of a trial through the bus, from its episode seed."""
+    from wrt_drake.hardware.world import world
+
+    return world(trial.world).draw(trial.seed)
+
+
+def loopback_url() -> str:
+    """This process's in-process bus for trials through the hardware interface (one per worker)."""
+    return f"memq://wrt_drake_trial_{os.getpid()}"
+
+
+def run_episode_through_lcm(scenario: Scenario, trial: Trial, draw):
+    """The trial's episode with the controller on the hardware interface and the simulated robot, in ``draw``'s
+    world, behind a fresh in-process bus (:class:`~wrt_drake.hardware.loopback.Loopback`, closed afterwards)."""
+    from wrt_drake.hardware.loopback import Loopback
+    from wrt_drake.systems.closed_loop import run_episode
+
+    bus = Loopback(loopback_url())
+    try:
+        return run_episode(scenario.with_changes(hardware=True, lcm_url=bus.url), trial.policy,
+                           target_success=trial.target_success, depth=trial.depth or DEFAULT_DEPTH,
+                           make_station=functools.partial(bus.station, world=draw))
+    finally:
+        bus.close()
+
+
 def run_trial(trial) -> dict:
-    """Run one trial (a :class:`Trial` or its dict) in Drake and return its record."""
+    """Run one trial (a :class:`Trial` or its dict) in Drake, directly or through the bus, and return its record."""
     start = time.perf_counter()
     trial = as_trial(trial)
+    path_fields = {}
     try:
         scenario = build_scenario(trial)
-        from wrt_drake.systems.closed_loop import run_episode
+        if trial.through_lcm:
+            draw = trial_world(trial)
+            path_fields = {"world_draw": draw.to_record(scenario.plant.time_step)}
+            episode = run_episode_through_lcm(scenario, trial, draw)
+        else:
+            from wrt_drake.systems.closed_loop import run_episode
 
-        episode = run_episode(scenario, trial.policy, target_success=trial.target_success,
-                              depth=trial.depth or DEFAULT_DEPTH)
+            episode = run_episode(scenario, trial.policy, target_success=trial.target_success,
+                                  depth=trial.depth or DEFAULT_DEPTH)
     except Exception as error:  # one bad trial must not stop the campaign: record it and go on
-        return error_record(trial, error, start)
+        return error_record(trial, error, start) | path_fields
     run = episode.final_run
-    record = identity_fields(trial) | {
+    record = identity_fields(trial) | path_fields | {
         "true_pose": pose_dict(scenario.true_planar_pose()),
         "success": bool(episode.success),
         "status": episode.status,

@@ -60,6 +60,12 @@ def shared_lcm(url: str) -> DrakeLcm:
     return _BUSES[url]
 
 
+def release_lcm(url: str, lcm: DrakeLcm) -> None:
+    """Forget ``url``'s shared DrakeLcm if it is ``lcm`` (the next :func:`shared_lcm` makes a new one)."""
+    if _BUSES.get(url) is lcm:
+        del _BUSES[url]
+
+
 def arm_joint_names(robot: str) -> tuple[str, ...]:
     return barrett.WAM_JOINT_NAMES if robot == "wam" else barrett.GANTRY_JOINT_NAMES
 

@@ -6,6 +6,10 @@ that subscribes to ``WAM_COMMAND`` and ``BHAND_COMMAND`` and publishes ``WAM_STA
 is what a robot-side bridge does for the real WAM and BarrettHand. Before the first command arrives the
 robot holds its start configuration. ``wrt-drake sim-driver`` runs it in real time; the in-process loopback
 (:mod:`wrt_drake.hardware.loopback`) steps it in lockstep with the controller.
+
+Given a :class:`~wrt_drake.hardware.world.WorldDraw`, the driver simulates that world instead of the scenario's own
+(its contact model, sensor noise, the object's friction and mass) and holds every status message for the world's
+latency (:class:`MessageDelay`, a FIFO of whole ticks); whoever commands it over the bus keeps the nominal model.
 """
 
 from __future__ import annotations
@@ -19,10 +23,11 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.lcm import LcmInterfaceSystem, LcmPublisherSystem, LcmSubscriberSystem
 
 from wrt_drake.hardware import channels as ch
+from wrt_drake.hardware.world import WorldDraw
 from wrt_drake.objects.spec import ObjectSpec
 from wrt_drake.robot import barrett, hand_layout
 from wrt_drake.scenario import Scenario
-from wrt_drake.systems.station import build_station
+from wrt_drake.systems.station import build_station, load_scenario_object
 from wrt_drake.systems.tactile import FINGERTIP_FT, _collect_wrenches
 from wrt_drake.task.observation import TactileFrame
 
@@ -126,21 +131,61 @@ class ContactsEncoder(LeafSystem):
         output.set_value(ch.encode_contacts(ch.to_utime(context.get_time()), self.get_input_port(0).Eval(context)))
 
 
+class MessageDelay(LeafSystem):
+    """Holds each message ``ticks`` ticks of ``period_s`` (``ticks >= 1``): a FIFO of the last ``ticks`` inputs.
+
+    At every tick ``t_j`` (an unrestricted update, which reads the state before that tick's plant step, as the
+    publishers at the end of the previous step saw it) the input message ``m_j`` joins the queue and the oldest
+    beyond ``ticks`` leaves it; the output is the oldest queued message. A publisher at the end of the step to
+    ``t_{k+1}`` therefore sends ``m_{k+1-ticks}`` where the undelayed publisher sends ``m_{k+1}``: the stream is the
+    undelayed one ``ticks`` ticks later. Until ``ticks`` messages have been queued the oldest one (the first status,
+    the robot at rest) is repeated, and before the first tick the input passes through, so that the streams are
+    alive from the start, as a real robot's already are when a controller connects."""
+
+    def __init__(self, prototype, ticks: int, period_s: float):
+        super().__init__()
+        if ticks < 1:
+            raise ValueError(f"a message delay needs at least one tick, got {ticks}")
+        self._ticks = int(ticks)
+        self._input = self.DeclareAbstractInputPort("message", AbstractValue.Make(prototype))
+        self._queue = self.DeclareAbstractState(AbstractValue.Make(()))
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period_s, 0.0, self._push)
+        self.DeclareAbstractOutputPort("message", lambda: AbstractValue.Make(prototype), self._calc)
+
+    def _push(self, context, state):
+        queue = context.get_abstract_state(self._queue).get_value()
+        newest = self._input.Eval(context)
+        message = type(newest).decode(newest.encode())   # a copy, not the input's cached value
+        state.get_mutable_abstract_state(self._queue).set_value((queue + (message,))[-self._ticks:])
+
+    def _calc(self, context, output):
+        queue = context.get_abstract_state(self._queue).get_value()
+        output.set_value(queue[0] if queue else self._input.Eval(context))
+
+
 class SimDriver:
     """The simulated station behind the LCM channels (see the module docstring).
 
     Its publishers run every plant time step; its subscribers take the newest command. ``X_WO()`` and
     ``X_WH()`` are the simulation's ground truth (the object's and the palm's true poses), which the
-    loopback uses to judge a grasp exactly as the direct simulation does.
+    loopback uses to judge a grasp exactly as the direct simulation does. ``world``: the world it simulates
+    (default: the scenario's own, unchanged); ``scenario`` and ``station.object_spec`` are then the perturbed
+    ones, ``nominal_scenario`` the one it was given.
     """
 
-    def __init__(self, scenario: Scenario, lcm, object_spec: ObjectSpec | None = None):
+    def __init__(self, scenario: Scenario, lcm, object_spec: ObjectSpec | None = None, world: WorldDraw | None = None):
+        self.world = world or WorldDraw()
+        self.nominal_scenario = scenario
+        spec = object_spec or load_scenario_object(scenario)
+        if not self.world.is_nominal:
+            scenario, spec = self.world.driver_scenario(scenario), self.world.driver_object(spec)
         self.scenario = scenario
         self.lcm = lcm
-        self.station = build_station(scenario, object_spec=object_spec)
+        self.station = build_station(scenario, object_spec=spec)
         station = self.station.diagram
         n = self.station.kinematics.num_positions
         period = scenario.plant.time_step
+        self.status_delay_ticks = self.world.status_delay_ticks(period)
         builder = DiagramBuilder()
         builder.AddNamedSystem("station", station)
         bus = builder.AddNamedSystem("lcm", LcmInterfaceSystem(lcm))
@@ -158,6 +203,11 @@ class SimDriver:
         def publish(channel_name, message_type, output_port):
             publisher = builder.AddNamedSystem(f"publish.{channel_name}", LcmPublisherSystem.Make(
                 channel_name, message_type, bus, publish_period=period))
+            if self.status_delay_ticks:
+                delay = builder.AddNamedSystem(f"delay.{channel_name}", MessageDelay(
+                    message_type(), self.status_delay_ticks, period))
+                builder.Connect(output_port, delay.get_input_port())
+                output_port = delay.get_output_port()
             builder.Connect(output_port, publisher.get_input_port())
             self.publishers[channel_name] = publisher
 
