@@ -12,6 +12,11 @@ WAM finds WRTs out of reach) to the episodes. The WAM's IK cache
 (:mod:`wrt_drake.systems.wam_kinematics`) is emptied before every WAM episode, so each is timed cold, as the
 first episode of a campaign's worker would be.
 
+``--baseline`` runs every trial with the baseline's motions (``execution.motion_profile: baseline``, as the committed
+campaign records ran) and with the default fast ones (full speed where the belief says nothing can be touched) in
+one process, prints both and the baseline/fast ratio of the wall time per executed action (per robot), and the
+split of both (as ``--split``).
+
 ``--split`` runs every trial once more per robot and attributes the wall time to phases (:class:`PhaseClock`):
 set-up (building the diagram and the decision procedure), IK/path planning, the executor's motions (free, guarded,
 closing, lift, ...; Drake's plant steps and the executor's own Python, by the executor's phase), the belief
@@ -22,6 +27,7 @@ time; the rest is Drake's C++ (mostly the plant's contact solver) and the runner
 
     WRT_DRAKE_CACHE=.cache/wrt_drake python benchmarks/episode.py [--repeats 3] [--callbacks]
     WRT_DRAKE_CACHE=.cache/wrt_drake python benchmarks/episode.py --robot wam --split [--wam-base -0.55 0 -0.1]
+    WRT_DRAKE_CACHE=.cache/wrt_drake python benchmarks/episode.py --baseline [--robot wam] [--repeats 1]
 """
 
 from __future__ import annotations
@@ -35,10 +41,12 @@ import statistics
 import time
 from collections import defaultdict
 
+import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from wrt_drake.experiments.campaign import Trial
 from wrt_drake.experiments.trial import run_trial
+from wrt_drake.scenario import BASELINE_MOTION, FAST_MOTION
 
 #: (object, uncertainty, strategy, seed, pose_seed): a 10-action, a 1-action and a 2-action episode.
 EPISODES = (
@@ -53,26 +61,29 @@ WAM_EPISODES = (
 WARM_UP = ("power_drill", "high", "open-loop", 1, 2)
 
 
-def trial(obj: str, uncertainty: str, strategy: str, seed: int, pose_seed: int, robot: str = "floating") -> Trial:
+def trial(obj: str, uncertainty: str, strategy: str, seed: int, pose_seed: int, robot: str = "floating",
+          motion_profile: str = FAST_MOTION) -> Trial:
     return Trial(object=obj, uncertainty=uncertainty, strategy=strategy, target_success=0.9, robot=robot,
-                 index=0, seed=seed, pose_seed=pose_seed)
+                 index=0, seed=seed, pose_seed=pose_seed, motion_profile=motion_profile)
 
 
-def run(spec: tuple, robot: str, wam_base: tuple[float, float, float] | None = None) -> dict:
-    """One trial's record on ``robot``; on the WAM with an empty IK cache and, if given, the base at ``wam_base``
-    (the trial's true pose is drawn from the belief around the nominal pose, so it does not depend on it)."""
+def run(spec: tuple, robot: str, wam_base: tuple[float, float, float] | None = None,
+        motion_profile: str = FAST_MOTION) -> dict:
+    """One trial's record on ``robot`` with ``motion_profile``; on the WAM with an empty IK cache and, if given,
+    the base at ``wam_base`` (the trial's true pose is drawn from the belief around the nominal pose, so it does
+    not depend on it)."""
     if robot != "wam":
-        return run_trial(trial(*spec, robot=robot))
+        return run_trial(trial(*spec, robot=robot, motion_profile=motion_profile))
     from wrt_drake.experiments import trial as trial_module
     from wrt_drake.systems.wam_kinematics import clear_ik_cache
 
     clear_ik_cache()
     if wam_base is None:
-        return run_trial(trial(*spec, robot=robot))
+        return run_trial(trial(*spec, robot=robot, motion_profile=motion_profile))
     original = trial_module.base_scenario
     trial_module.base_scenario = lambda t: original(t).with_changes(wam_base=tuple(wam_base))
     try:
-        return run_trial(trial(*spec, robot=robot))
+        return run_trial(trial(*spec, robot=robot, motion_profile=motion_profile))
     finally:
         trial_module.base_scenario = original
 
@@ -120,7 +131,8 @@ class CallbackTimer:
 
 SETUP, IK, ESTIMATOR, DECISION, OTHER = "set-up", "IK/path planning", "estimator", "decision", "other (runner)"
 FREE, GUARDED = "free motion", "guarded motion"
-#: The executor's phases -> the split's labels (``follow`` is split at the end of its transit: free, then guarded).
+#: The executor's phases -> the split's labels (``follow`` is free motion until the end of its transit, then guarded,
+#: except the segments the fast profile runs at full speed, which are free motion wherever they are).
 PHASE_LABELS = {"idle": "idle (between actions)", "done": "idle (between actions)", "open": "hand open/preshape",
                 "preshape": "hand open/preshape", "release": "hand open/preshape", "retreat": FREE,
                 "withdraw": FREE, "close": "closing", "squeeze": "closing", "lift": "lift", "hold": "lift",
@@ -191,8 +203,11 @@ class PhaseClock:
             self._charge()
             phase = str(result.phase)
             if phase == "follow":
-                transit_done = t - result.phase_t0 > result.path_t[min(self._transit_end, len(result.path_t) - 1)]
-                self._background = GUARDED if transit_done else FREE
+                segment = int(np.clip(np.searchsorted(result.path_t, t - result.phase_t0) - 1, 0,
+                                      len(result.path_t) - 2))
+                at_full_speed = result.path_free is not None and bool(result.path_free[segment])
+                guarded = segment >= self._transit_end and not at_full_speed
+                self._background = GUARDED if guarded else FREE
             else:
                 self._background = PHASE_LABELS.get(phase, phase)
             return result
@@ -213,29 +228,31 @@ class PhaseClock:
             self._background = OTHER
 
 
-def timed_runs(spec: tuple, robot: str, repeats: int, wam_base) -> tuple[list[float], dict]:
+def timed_runs(spec: tuple, robot: str, repeats: int, wam_base,
+               motion_profile: str = FAST_MOTION) -> tuple[list[float], dict]:
     times, record = [], None
     for _ in range(repeats):
         start = time.perf_counter()
-        record = run(spec, robot, wam_base)
+        record = run(spec, robot, wam_base, motion_profile)
         times.append(time.perf_counter() - start)
     if record["status"] == "error":
-        raise SystemExit(f"{spec} on the {robot} failed: {record['failure_reason']}")
+        raise SystemExit(f"{spec} on the {robot} ({motion_profile} motions) failed: {record['failure_reason']}")
     return times, record
 
 
-def print_split(robot: str, wam_base, episodes: tuple):
+def print_split(robot: str, wam_base, episodes: tuple, motion_profile: str = FAST_MOTION):
     clock = PhaseClock()
     clock.install()
     try:
         start = time.perf_counter()
         actions = 0
         for spec in episodes:
-            actions += int(clock.episode(run, spec, robot, wam_base)["actions"])
+            actions += int(clock.episode(run, spec, robot, wam_base, motion_profile)["actions"])
         wall = time.perf_counter() - start
     finally:
         clock.uninstall()
-    print(f"\nwhere the wall time goes on the {robot} (one run of every episode, {wall:.2f} s, {actions} actions):")
+    print(f"\nwhere the wall time goes on the {robot}, {motion_profile} motions (one run of every episode, "
+          f"{wall:.2f} s, {actions} actions):")
     labels = [label for label in SPLIT_ORDER if label in clock.seconds]
     labels += sorted(set(clock.seconds) - set(labels))
     for label in labels:
@@ -252,6 +269,9 @@ def main():
     parser.add_argument("--wam-base", type=float, nargs=3, metavar=("X", "Y", "Z"),
                         help="the WAM's base position (m; default: the scenario's)")
     parser.add_argument("--split", action="store_true", help="also attribute the wall time to phases")
+    parser.add_argument("--baseline", action="store_true",
+                        help="run every episode with the baseline's motions too, print the per-action ratio and the "
+                             "split of both")
     args = parser.parse_args()
     if args.repeats < 1:
         parser.error(f"--repeats must be at least 1, not {args.repeats}")
@@ -259,6 +279,9 @@ def main():
         parser.error("--wam-base needs --robot wam")
     robots = ("floating", "wam") if args.robot == "wam" else ("floating",)
     episodes = EPISODES + WAM_EPISODES if args.robot == "wam" else EPISODES
+    if args.baseline:
+        compare_profiles(robots, episodes, args)
+        return
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}")
     if args.wam_base is not None:
         print(f"WAM base at {tuple(args.wam_base)} m")
@@ -305,6 +328,36 @@ def main():
               f"{100 * total / wall:.0f}% of the wall time")
         for label, seconds in sorted(timer.exclusive.items(), key=lambda item: -item[1]):
             print(f"  {label:<32}{seconds:>7.2f} s {100 * seconds / wall:>4.0f}%")
+
+
+def compare_profiles(robots: tuple, episodes: tuple, args):
+    """``--baseline``: every episode with the baseline's and the fast motions, the per-action ratio, both splits."""
+    profiles = (BASELINE_MOTION, FAST_MOTION)
+    for robot in robots:
+        for profile in profiles:
+            run(WARM_UP, robot, args.wam_base, profile)
+    print(f"{'episode':<34}{'robot':<10}{'motions':<10}{'actions':>8}{'best s':>8}{'median s':>10}{'best s/action':>15}"
+          f"  outcome")
+    best = defaultdict(float)
+    actions = defaultdict(int)
+    for spec in episodes:
+        for robot in robots:
+            for profile in profiles:
+                times, record = timed_runs(spec, robot, args.repeats, args.wam_base, profile)
+                n = max(int(record["actions"]), 1)
+                best[robot, profile] += min(times)
+                actions[robot, profile] += n
+                outcome = "success" if record["success"] else record["failure_reason"]
+                print(f"{' '.join(map(str, spec[:3])):<34}{robot:<10}{profile:<10}{record['actions']:>8}"
+                      f"{min(times):>8.2f}{statistics.median(times):>10.2f}{min(times) / n:>15.3f}  {outcome}")
+    for robot in robots:
+        per_action = {profile: best[robot, profile] / actions[robot, profile] for profile in profiles}
+        print(f"{robot}: {per_action[BASELINE_MOTION]:.3f} s/action baseline ({actions[robot, BASELINE_MOTION]} "
+              f"actions), {per_action[FAST_MOTION]:.3f} s/action fast ({actions[robot, FAST_MOTION]} actions): "
+              f"{per_action[BASELINE_MOTION] / per_action[FAST_MOTION]:.2f}x less wall time per action")
+    for robot in robots:
+        for profile in profiles:
+            print_split(robot, args.wam_base, episodes, profile)
 
 
 if __name__ == "__main__":

@@ -25,6 +25,10 @@ from wrt_drake.typed_yaml import ConfigError, load_dataclass, load_yaml_file, no
 
 ROBOTS = ("floating", "wam")
 CONTACT_MODELS = ("point", "hydroelastic_with_fallback", "hydroelastic")
+#: ``execution.motion_profile``: ``fast`` moves at the robot's full speed where the belief says nothing can be
+#: touched; ``baseline`` times every motion as before (the committed campaign records ran with it).
+FAST_MOTION, BASELINE_MOTION = "fast", "baseline"
+MOTION_PROFILES = (FAST_MOTION, BASELINE_MOTION)
 #: Seeds fit a signed 64-bit integer (the trial tables store them as int64).
 MAX_SEED = 2 ** 63 - 1
 
@@ -97,6 +101,15 @@ class ExecutionConfig:
     how high and how fast a final grasp lifts the object; ``hold_time_s``: how long it is held up before
     judging; ``control_period_s``: executor update period; ``settle_time_s``: pause after the trajectory
     completes before the fingers close.
+
+    ``motion_profile``: ``fast`` (default) or ``baseline``. ``baseline``: the transit to a WRT's first waypoint
+    and the retreats at ``transit_speed_m_s``, the rest of the WRT at ``approach_speed_m_s``. ``fast``: the same,
+    except that every segment of a transit, a WRT or a retreat along which the hand stays more than
+    ``free_motion_margin_m`` clear of the table and of the object's region under the current belief (the most
+    probable cells holding ``free_motion_belief_mass`` of it; :mod:`wrt_drake.task.free_motion`) runs at the
+    robot's full speed: ``free_motion_speed_m_s`` and ``free_motion_rotation_speed_rad_s`` for the hand, the
+    arm's free joint speeds (``v_free``) for the joints. Without a belief (a single WRT run outside the closed
+    loop) ``fast`` times motions as ``baseline`` does.
     """
 
     approach_speed_m_s: float = field(default=0.1, metadata={"check": positive})
@@ -111,6 +124,11 @@ class ExecutionConfig:
     control_period_s: float = field(default=0.008, metadata={"check": positive})
     settle_time_s: float = field(default=0.05, metadata={"check": non_negative})
     timeout_s: float = field(default=30.0, metadata={"check": positive})
+    motion_profile: str = field(default=FAST_MOTION, metadata={"choices": MOTION_PROFILES})
+    free_motion_speed_m_s: float = field(default=2.0, metadata={"check": positive})
+    free_motion_rotation_speed_rad_s: float = field(default=6.0, metadata={"check": positive})
+    free_motion_margin_m: float = field(default=0.03, metadata={"check": non_negative})
+    free_motion_belief_mass: float = field(default=0.999, metadata={"check": within(1e-6, 1.0)})
 
 
 @dataclass

@@ -44,7 +44,7 @@ MAX_WORKERS = 512
 def add_parser(commands) -> argparse.ArgumentParser:
     from wrt_drake.app.option_types import PROBABILITY, SEED, Bounded
     from wrt_drake.experiments.campaign import PRESETS
-    from wrt_drake.scenario import ROBOTS, UNCERTAINTY_LEVELS
+    from wrt_drake.scenario import MOTION_PROFILES, ROBOTS, UNCERTAINTY_LEVELS
 
     parser = commands.add_parser("experiment", help="run a campaign of episodes (the paper's Fig. 4-6) into a folder",
                                  description=DESCRIPTION, epilog=EPILOG,
@@ -66,6 +66,9 @@ def add_parser(commands) -> argparse.ArgumentParser:
                         help="target success rates in (0, 1]; the risk threshold is 1 - P (several for Fig. 6)")
     parser.add_argument("--robot", choices=ROBOTS, help="floating (hand on a gantry, fast) or wam")
     parser.add_argument("--seed", type=SEED, metavar="S", help="campaign seed; every trial's seeds derive from it")
+    parser.add_argument("--motion-profile", choices=MOTION_PROFILES,
+                        help="fast (default: full speed where the belief says nothing can be touched) or baseline "
+                             "(every motion timed as before; a campaign recorded without a profile ran with it)")
     parser.add_argument("--workers", type=Bounded(int, 1, MAX_WORKERS), metavar="N",
                         help=f"local worker processes, 1 to {MAX_WORKERS} (default: all cores)")
     parser.add_argument("--scheduler", metavar="ADDRESS",
@@ -89,6 +92,7 @@ def campaign_from_args(args):
         "target_successes": tuple(args.target_success) if args.target_success else None,
         "robot": args.robot,
         "seed": args.seed,
+        "motion_profile": args.motion_profile,
     }
     preset = "quick" if args.quick else args.preset
     if args.resume and preset is None:
@@ -101,7 +105,7 @@ def campaign_from_args(args):
 def describe(campaign, trials: int) -> str:
     return (f"{trials} trials = {len(campaign.objects)} object(s) x {len(campaign.uncertainties)} level(s) x "
             f"{len(campaign.strategies)} strategy(ies) x {len(campaign.target_successes)} target(s) x "
-            f"{campaign.trials}; robot {campaign.robot}, seed {campaign.seed}\n"
+            f"{campaign.trials}; robot {campaign.robot}, seed {campaign.seed}, motion profile {campaign.motion_profile}\n"
             f"  objects: {' '.join(campaign.objects)}\n  uncertainty: {' '.join(campaign.uncertainties)}\n"
             f"  strategies: {' '.join(campaign.strategies)}\n"
             f"  target success: {' '.join(f'{t:g}' for t in campaign.target_successes)}")

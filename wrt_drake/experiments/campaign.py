@@ -16,6 +16,11 @@ the order of expansion, on which other trials the campaign holds, or on Python's
   compared on identical poses;
 - ``seed`` from the whole identity (object, uncertainty, strategy, target success, robot, index): the
   episode's own seed (sensor noise).
+
+The motion profile (``motion_profile``: ``fast`` or ``baseline``, the scenario's ``execution.motion_profile``)
+is the campaign's and every trial's, and every record says it; it enters neither the seeds nor the trial ids,
+so the same trials run under both profiles are paired. A manifest or a record without it ran before it
+existed: with the baseline's motions (:data:`MOTION_BEFORE_THE_FIELD`).
 """
 
 from __future__ import annotations
@@ -26,12 +31,14 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from wrt_drake.planning.procedures import POLICIES, SEARCH_POLICIES
-from wrt_drake.scenario import ROBOTS, UNCERTAINTY_LEVELS
+from wrt_drake.scenario import BASELINE_MOTION, FAST_MOTION, MOTION_PROFILES, ROBOTS, UNCERTAINTY_LEVELS
 
 #: Depth of ``rrg-info`` / ``rrg-info-entropy`` written without one (the paper's Fig. 4/5 use D = 2).
 DEFAULT_DEPTH = 2
 #: Version of the trial/record layout; part of the manifest so that old results are not silently mixed in.
 FORMAT_VERSION = 1
+#: The motion profile of a manifest or a record that does not name one (made before the field existed).
+MOTION_BEFORE_THE_FIELD = BASELINE_MOTION
 
 
 class CampaignError(ValueError):
@@ -102,6 +109,7 @@ class Trial:
     index: int
     seed: int
     pose_seed: int
+    motion_profile: str = FAST_MOTION
 
     @property
     def trial_id(self) -> str:
@@ -122,6 +130,9 @@ class Trial:
 
     @staticmethod
     def from_dict(data: dict) -> "Trial":
+        """The trial of a record (or of :meth:`to_dict`); one without ``motion_profile`` ran with
+        :data:`MOTION_BEFORE_THE_FIELD`."""
+        data = {"motion_profile": MOTION_BEFORE_THE_FIELD} | dict(data)
         return Trial(**{key: data[key] for key in Trial.__dataclass_fields__})
 
 
@@ -165,6 +176,7 @@ class Campaign:
     robot: str = "floating"
     seed: int = 0
     version: int = field(default=FORMAT_VERSION)
+    motion_profile: str = FAST_MOTION
 
     @staticmethod
     def from_preset(name: str, **overrides) -> "Campaign":
@@ -211,8 +223,11 @@ class Campaign:
             raise CampaignError(f"trials per cell must be a whole number >= 1, not {self.trials}")
         if int(self.seed) != self.seed or self.seed < 0:
             raise CampaignError(f"the campaign seed must be a whole number >= 0, not {self.seed}")
+        if self.motion_profile not in MOTION_PROFILES:
+            raise CampaignError(f"unknown motion profile {self.motion_profile!r}; choose from {', '.join(MOTION_PROFILES)}")
         return Campaign(objects=objects, uncertainties=levels, strategies=strategies, trials=int(self.trials),
-                        target_successes=targets, robot=self.robot, seed=int(self.seed), version=self.version)
+                        target_successes=targets, robot=self.robot, seed=int(self.seed), version=self.version,
+                        motion_profile=self.motion_profile)
 
     def expand(self) -> list[Trial]:
         """Every trial of the campaign, in a fixed order: index, then level, object, strategy, target."""
@@ -228,7 +243,7 @@ class Campaign:
                                                spec.robot, index)
                             trials.append(Trial(object=name, uncertainty=level, strategy=strategy,
                                                 target_success=target, robot=spec.robot, index=index, seed=seed,
-                                                pose_seed=pose_seed))
+                                                pose_seed=pose_seed, motion_profile=spec.motion_profile))
         return trials
 
     def to_dict(self) -> dict:
@@ -237,8 +252,10 @@ class Campaign:
 
     @staticmethod
     def from_dict(data: dict) -> "Campaign":
+        """The campaign of a manifest; one without ``motion_profile`` ran with :data:`MOTION_BEFORE_THE_FIELD`."""
         fields = Campaign.__dataclass_fields__
         unknown = sorted(set(data) - set(fields))
         if unknown:
             raise CampaignError(f"campaign manifest: unknown keys {', '.join(unknown)}")
+        data = {"motion_profile": MOTION_BEFORE_THE_FIELD} | dict(data)
         return Campaign(**{key: tuple(value) if isinstance(value, list) else value for key, value in data.items()})

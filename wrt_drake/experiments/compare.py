@@ -4,7 +4,8 @@ A change that should alter no episode (a refactor, a speed-up of the bookkeeping
 the same trials before and after it and comparing the records: every field must be equal — the steps (WRT, risk,
 MAP pose, reason, true poses before and after), the grasp error, the outcome — except those that measure the
 run rather than the episode (wall and selection times, the host, the process, the commit, the finish time).
-Floats are compared exactly: a reordered sum that moves the last bit is a different episode.
+Floats are compared exactly: a reordered sum that moves the last bit is a different episode. A record made
+before a field existed is compared with the value it ran with (:func:`with_defaults`).
 """
 
 from __future__ import annotations
@@ -15,6 +16,14 @@ from pathlib import Path
 
 #: Keys that describe the run, not the episode (at any depth of a record).
 RUN_KEYS = frozenset({"wall_time_s", "episode_wall_time_s", "selection_time_s", "finished_at", "host", "pid", "code"})
+
+
+def with_defaults(record: dict) -> dict:
+    """A record with the fields it lacks because it was made before they existed, at the value it ran with: a
+    record without ``motion_profile`` ran with the baseline's motions."""
+    from wrt_drake.experiments.campaign import MOTION_BEFORE_THE_FIELD
+
+    return {"motion_profile": MOTION_BEFORE_THE_FIELD} | record
 
 
 def episode_fields(value):
@@ -90,7 +99,8 @@ def compare_runs(a: Path, b: Path) -> Comparison:
     comparison = Comparison(shared=shared, only_in_a=sorted(set(records_a) - set(records_b)),
                             only_in_b=sorted(set(records_b) - set(records_a)))
     for trial in shared:
-        where = first_difference(episode_fields(records_a[trial]), episode_fields(records_b[trial]))
+        where = first_difference(episode_fields(with_defaults(records_a[trial])),
+                                 episode_fields(with_defaults(records_b[trial])))
         if where:
             comparison.differing[trial] = where
     return comparison

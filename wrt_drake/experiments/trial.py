@@ -4,7 +4,8 @@ Drake, return a plain-dict record (what one line of the results file holds).
 The record (units SI, angles in the names' units):
 
 - identity: ``trial_id``, ``object``, ``uncertainty``, ``strategy``, ``policy``, ``depth``, ``target_success``,
-  ``robot``, ``index``, ``seed`` (the episode's), ``pose_seed``;
+  ``robot``, ``index``, ``seed`` (the episode's), ``pose_seed``, ``motion_profile`` (the executor's
+  ``execution.motion_profile``; a record without it ran with the baseline's motions);
 - ``true_pose``: ``{x_m, y_m, theta_deg}``, drawn from the initial belief with ``pose_seed``;
 - ``success`` (bool), ``status`` (the episode's: ``grasped``, ``unreachable``, ..., or ``error``),
   ``failure_reason`` (None on success; e.g. ``outside the goal region``, ``not held when lifted``,
@@ -38,7 +39,7 @@ import numpy as np
 
 from wrt_drake import resources
 from wrt_drake.experiments.campaign import DEFAULT_DEPTH, Trial
-from wrt_drake.scenario import BeliefConfig, PlanarPose, Scenario
+from wrt_drake.scenario import BeliefConfig, ExecutionConfig, PlanarPose, Scenario
 
 
 def as_trial(trial) -> Trial:
@@ -47,9 +48,10 @@ def as_trial(trial) -> Trial:
 
 def base_scenario(trial: Trial) -> Scenario:
     """The trial's scenario before its true pose is drawn: default station, the trial's robot, object,
-    initial uncertainty and seed, nominal pose at the origin."""
+    initial uncertainty, seed and motion profile, nominal pose at the origin."""
     return Scenario(robot=trial.robot, object=trial.object, seed=trial.seed,
-                    belief=BeliefConfig(uncertainty=trial.uncertainty))
+                    belief=BeliefConfig(uncertainty=trial.uncertainty),
+                    execution=ExecutionConfig(motion_profile=trial.motion_profile))
 
 
 def draw_true_pose(scenario: Scenario, pose_seed: int) -> np.ndarray:

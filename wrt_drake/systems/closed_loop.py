@@ -28,8 +28,9 @@ from wrt_drake.belief.grid import Belief, initial_belief
 from wrt_drake.belief.refinement import from_config as refinement_from_config
 from wrt_drake.objects.geometry import object_geometry
 from wrt_drake.planning.procedures import POLICIES, OpenLoop, RrgGoal, RrgInfo, prepare_search
-from wrt_drake.scenario import PlanarPose, Scenario
+from wrt_drake.scenario import FAST_MOTION, PlanarPose, Scenario
 from wrt_drake.systems.belief_estimator import BeliefEstimatorSystem
+from wrt_drake.systems.believed_region import BelievedRegion
 from wrt_drake.systems.decision import EMPTY_HAND, GRASPED, DecisionProcedureSystem, episode_outcome
 from wrt_drake.systems.station_runner import StationRunner, WrtRun, WrtWatch
 from wrt_drake.systems.episode_step import UNREACHABLE, EpisodeStep, executed_actions
@@ -255,6 +256,11 @@ def build_episode_diagram(scenario: Scenario, policy: str = "rrg-goal", target_s
         builder.Connect(executor.GetOutputPort("result"), dec.GetInputPort("result"))
         builder.Connect(est.GetOutputPort("belief"), dec.GetInputPort("belief"))
         builder.Connect(est.GetOutputPort("updated_through"), dec.GetInputPort("updated_through"))
+        if scenario.execution.motion_profile == FAST_MOTION:
+            region = builder.AddNamedSystem("believed_region", BelievedRegion(
+                object_geometry(spec).mesh.vertices, scenario.execution.free_motion_belief_mass, prior))
+            builder.Connect(est.GetOutputPort("belief"), region.GetInputPort("belief"))
+            builder.Connect(region.GetOutputPort("object_region"), executor.GetInputPort("object_region"))
         parts.update(estimator=est, decision=dec)
         if meshcat is not None:
             parts.update(add_meshcat_views(builder, station, executor, est, dec, meshcat, prior,

@@ -7,7 +7,10 @@ reads its input ports, calls the machine and stores the new memory; the outputs 
 
 Ports (the same names face the simulated station and the hardware interface):
 
-* inputs ``request`` (ActionRequest or None), ``arm.state_measured``, ``hand.state_measured``, ``tactile``;
+* inputs ``request`` (ActionRequest or None), ``arm.state_measured``, ``hand.state_measured``, ``tactile``, and
+  ``object_region`` (:class:`~wrt_drake.task.free_motion.ObjectRegion` or None; may be left unconnected): the
+  object's region under the current belief, read when a request is accepted, with ``motion_profile: fast`` only
+  (:class:`~wrt_drake.systems.believed_region.BelievedRegion` computes it in the closed loop);
 * outputs ``arm.position`` (commanded arm joints), ``hand.position`` (commanded [spread, f1, f2, f3] inner
   joint angles), ``result`` (ExecutionResult or None until the request is done).
 
@@ -64,6 +67,7 @@ class WrtExecutor(LeafSystem):
         self._hand_state_port = self.DeclareVectorInputPort("hand.state_measured", 2 * hand_layout.NUM_JOINTS)
         self._tactile_port = self.DeclareAbstractInputPort(
             "tactile", AbstractValue.Make(TactileFrame(time=0.0, contacts=(), finger_of={})))
+        self._region_port = self.DeclareAbstractInputPort("object_region", AbstractValue.Make(None))
         self._memory_index = self.DeclareAbstractState(AbstractValue.Make(self._machine.initial_memory()))
         self.DeclarePeriodicUnrestrictedUpdateEvent(config.control_period_s, 0.0, self._update)
         self.DeclareVectorOutputPort("arm.position", n, self._calc_arm,
@@ -98,7 +102,12 @@ class WrtExecutor(LeafSystem):
         arm_q = self._arm_state_port.Eval(context)[: self._num_arm_joints]
         hand_q = self._hand_state_port.Eval(context)[: hand_layout.NUM_JOINTS]
         request: ActionRequest | None = self._request_port.Eval(context)
-        memory = self._machine.accept(self.memory(context), t, arm_q, hand_q, request)
+        memory = self.memory(context)
+        region = None
+        if (self._machine.uses_region and self._machine.would_accept(memory, request)
+                and self._region_port.HasValue(context)):
+            region = self._region_port.Eval(context)
+        memory = self._machine.accept(memory, t, arm_q, hand_q, request, region)
         tactile: TactileFrame | None = (self._tactile_port.Eval(context)
                                         if self._machine.reads_tactile(memory.phase) else None)
         memory = self._machine.advance(memory, t, arm_q, hand_q, tactile)

@@ -127,11 +127,15 @@ class GantryKinematics(ArmKinematics):
     """The floating hand: ``q = (x, y, z, yaw, pitch, roll)``, ``X_WH = T(x,y,z) Rz(yaw) Ry(pitch) Rx(roll) X_EH``."""
 
     def __init__(self, q_start: np.ndarray, position_limit: float = 2.0, angle_limit: float = 4 * np.pi,
-                 v_max_linear: float = 1.0, v_max_angular: float = 3.0):
+                 v_max_linear: float = 1.0, v_max_angular: float = 3.0, v_free_linear: float = 2.0,
+                 v_free_angular: float = 6.0):
         lower = np.array([-position_limit] * 3 + [-angle_limit] * 3)
         super().__init__(q_lower=lower, q_upper=-lower,
                          v_max=np.array([v_max_linear] * 3 + [v_max_angular] * 3),
                          q_start=np.asarray(q_start, dtype=float))
+        #: The joint speeds of motions clear of everything (the fast motion profile): the gantry model's limits
+        #: (:data:`wrt_drake.robot.barrett.GANTRY_VELOCITY`), twice ``v_max``.
+        self.v_free = np.array([v_free_linear] * 3 + [v_free_angular] * 3)
 
     def hand_pose(self, q: np.ndarray) -> np.ndarray:
         x, y, z, yaw, pitch, roll = q

@@ -26,6 +26,11 @@ The motions:
   feels a contact, lags its command by :data:`STALL_RAD`, or is within :data:`FULLY_CLOSED_MARGIN_RAD` of
   the joint limit with the command at the limit.
 
+With ``motion_profile: fast`` (:class:`~wrt_drake.scenario.ExecutionConfig`) and the object's region under the
+current belief given with the request (:meth:`ExecutionMachine.accept`), the transit, the WRT's path and the
+retreat are timed segment by segment (:func:`~wrt_drake.task.free_motion.time_profiled_path`): at the robot's
+full speed where the hand stays clear of the region by the margin, at the speeds above everywhere else.
+
 Phases (:class:`Phase`, in order): ``idle``; ``open`` and ``retreat`` (only when the previous action left
 the arm away from the start); ``preshape``; ``follow``; ``close``; then ``done`` for an information WRT, or
 ``squeeze``, ``lift``, ``hold``, ``done`` for a final grasp, or ``squeeze``, ``turn``, ``release``,
@@ -41,14 +46,17 @@ from __future__ import annotations
 
 import copy
 import enum
+import functools
 from dataclasses import dataclass, field
 from typing import Callable, Protocol
 
 import numpy as np
 
 from wrt_drake import poses
+from wrt_drake.geometry.hand_points import hand_points_W
 from wrt_drake.robot import hand_layout
-from wrt_drake.scenario import ExecutionConfig
+from wrt_drake.scenario import FAST_MOTION, ExecutionConfig
+from wrt_drake.task.free_motion import ObjectRegion, SpeedLimits, free_segments, time_profiled_path
 from wrt_drake.task.observation import ARM_ASPECT, FINGER_ASPECTS, Aspect, Observation, TactileFrame
 from wrt_drake.task.wrt import REORIENT, WorldRelativeTrajectory
 
@@ -114,6 +122,13 @@ up faster from there (:meth:`ExecutionMachine._withdraw_path`)."""
 
 MIN_SEGMENT_TIME_S = 1e-4
 """Shortest time between two samples of a timed path (s), so that the times strictly increase."""
+
+CLEARANCE_SPACING_M = 0.015
+"""Spacing of the hand surface samples whose clearance decides where a motion may run at full speed (m)."""
+
+CLEARANCE_GAP_M = 0.75 * CLEARANCE_SPACING_M
+"""Added to the free-motion margin for the surface between the hand samples (m): a point of a face sampled on a
+square lattice of spacing ``s`` is within ``s / sqrt(2)`` of a sample."""
 
 STATUS_DONE = "done"
 """:attr:`ExecutionResult.status` of a request that ran (whatever it felt)."""
@@ -233,6 +248,19 @@ def interpolate_path(times: np.ndarray, q_path: np.ndarray, t: float) -> np.ndar
     return (1.0 - s) * q_path[k] + s * q_path[k + 1]
 
 
+@functools.lru_cache(maxsize=32)
+def _hand_samples(hand_command: tuple) -> np.ndarray:
+    points = hand_points_W(np.eye(4), np.array(hand_layout.expand_command(hand_command)), spacing=CLEARANCE_SPACING_M)
+    points.setflags(write=False)
+    return points
+
+
+def hand_samples_H(hand_command) -> np.ndarray:
+    """Surface samples (M, 3) of every hand link in the hand frame H with the hand at ``hand_command``
+    (``[spread, f1, f2, f3]``), :data:`CLEARANCE_SPACING_M` apart (a shared read-only array)."""
+    return _hand_samples(tuple(float(v) for v in hand_command))
+
+
 def transit_end_index(X_WH_path: np.ndarray, X_WH_first: np.ndarray) -> int:
     """The sample of a planned path nearest (in hand position) the WRT's first waypoint: where the transit
     from the start ends and the guarded approach begins."""
@@ -251,6 +279,7 @@ class ArmPlanner(Protocol):
 
     q_start: np.ndarray
     v_max: np.ndarray
+    # Optional: ``v_free``, the joint speeds of motions clear of everything (the robot's full speed; default v_max).
 
     def hand_pose(self, q: np.ndarray) -> np.ndarray: ...
 
@@ -292,6 +321,8 @@ class ExecutorMemory:
     note: str = ""         # why a re-orientation let go without turning (its result's message)
     turned: bool = False   # a re-orientation's turn was carried out
     completed: tuple = ()  # every result so far, oldest first (a runner may look past the current one)
+    region: ObjectRegion | None = None   # the object's region under the belief when the request was accepted
+    path_free: np.ndarray | None = None  # the follow path's segments timed at full speed (fast profile)
 
     def __copy__(self):
         clone = object.__new__(type(self))
@@ -318,6 +349,10 @@ class ExecutionMachine:
         self._kin = kinematics
         self._config = config
         self._unreachable = unreachable
+        self._fast = config.motion_profile == FAST_MOTION
+        v_free = getattr(kinematics, "v_free", None)
+        self._free_limits = SpeedLimits(config.free_motion_speed_m_s, config.free_motion_rotation_speed_rad_s,
+                                        np.asarray(kinematics.v_max if v_free is None else v_free, dtype=float))
         self._phase_steps: dict[Phase, PhaseStep] = {
             Phase.IDLE: self._idle,
             Phase.OPEN: self._open,
@@ -345,10 +380,11 @@ class ExecutionMachine:
 
     # ------------------------------------------------------------------------------------- the update
     def step(self, memory: ExecutorMemory, t: float, arm_q: np.ndarray, hand_q: np.ndarray,
-             request: ActionRequest | None, tactile: TactileFrame | None) -> ExecutorMemory:
-        """One control period: :meth:`accept` the request, then :meth:`advance` the phase. ``memory`` is
-        not modified; the new memory is returned."""
-        memory = self.accept(memory, t, arm_q, hand_q, request)
+             request: ActionRequest | None, tactile: TactileFrame | None,
+             region: ObjectRegion | None = None) -> ExecutorMemory:
+        """One control period: :meth:`accept` the request (with the object's ``region``), then :meth:`advance`
+        the phase. ``memory`` is not modified; the new memory is returned."""
+        memory = self.accept(memory, t, arm_q, hand_q, request, region)
         return self.advance(memory, t, arm_q, hand_q, tactile if self.reads_tactile(memory.phase) else None)
 
     @staticmethod
@@ -356,13 +392,27 @@ class ExecutionMachine:
         """Whether :meth:`advance` in ``phase`` reads the tactile frame (:data:`TACTILE_PHASES`)."""
         return phase in TACTILE_PHASES
 
+    @property
+    def uses_region(self) -> bool:
+        """Whether this machine times motions from the object's region (``motion_profile: fast``)."""
+        return self._fast
+
+    @staticmethod
+    def would_accept(memory: ExecutorMemory, request: ActionRequest | None) -> bool:
+        """Whether :meth:`accept` would start ``request`` now: it is new (its id not the last handled one) and
+        the machine is ready (:data:`READY_PHASES`)."""
+        return request is not None and request.request_id != memory.handled_id and memory.phase in READY_PHASES
+
     def accept(self, memory: ExecutorMemory, t: float, arm_q: np.ndarray, hand_q: np.ndarray,
-               request: ActionRequest | None) -> ExecutorMemory:
-        """Start ``request`` if it is new (its id not the last handled one) and the machine is ready
-        (:data:`READY_PHASES`); otherwise the memory is returned as it is. ``memory`` is not modified."""
-        if request is None or request.request_id == memory.handled_id or memory.phase not in READY_PHASES:
+               request: ActionRequest | None, region: ObjectRegion | None = None) -> ExecutorMemory:
+        """Start ``request`` if :meth:`would_accept`; otherwise the memory is returned as it is. ``region``: the
+        object's region under the current belief, which the request's motions keep clear of at full speed
+        (ignored by the baseline profile; None: nothing is known, every motion as in the baseline). ``memory``
+        is not modified."""
+        if not self.would_accept(memory, request):
             return memory
         memory = copy.copy(memory)
+        memory.region = region if self._fast else None
         self._start(memory, request, np.asarray(arm_q), np.asarray(hand_q), t)
         return memory
 
@@ -401,8 +451,16 @@ class ExecutionMachine:
         memory.finger_contacts, memory.finger_q = ((), (), ()), ((), (), ())
         if np.max(np.abs(arm_q - self._kin.q_start)) > AT_START_TOLERANCE_RAD:
             self._enter(memory, Phase.OPEN, t)
-            memory.path_q, memory.path_t = self._timed(self._retreat_path(memory, arm_q),
-                                                       self._config.transit_speed_m_s)
+            q_path = self._retreat_path(memory, arm_q)
+            if memory.region is None:
+                memory.path_q, memory.path_t = self._timed(q_path, self._config.transit_speed_m_s)
+            else:   # the fingers open before the retreat: clear of the region with the hand open
+                X_path = np.stack([self._kin.hand_pose(q) for q in q_path])
+                open_hand = np.array([memory.hand_cmd[0], 0.0, 0.0, 0.0])
+                transit = self._limits(self._config.transit_speed_m_s)
+                memory.path_q = q_path
+                memory.path_t, _ = self._profiled(memory.region, q_path, X_path, open_hand,
+                                                  [transit] * (len(q_path) - 1))
         else:
             self._begin_preshape(memory, t)
 
@@ -426,6 +484,19 @@ class ExecutionMachine:
         angular_speed = self._config.rotation_speed_rad_s if angular_speed is None else angular_speed
         times = time_path(q_path, X_path, speed, angular_speed, self._kin.v_max)
         return q_path, times
+
+    def _limits(self, linear_speed: float) -> SpeedLimits:
+        """The baseline's limits of a motion at ``linear_speed``: ``rotation_speed_rad_s`` and ``v_max``."""
+        return SpeedLimits(linear_speed, self._config.rotation_speed_rad_s, self._kin.v_max)
+
+    def _profiled(self, region: ObjectRegion, q_path: np.ndarray, X_path: np.ndarray, hand_command,
+                  slow: list[SpeedLimits]) -> tuple[np.ndarray, np.ndarray]:
+        """Times of a path with the hand at ``hand_command``: full speed along the segments clear of
+        ``region`` by ``free_motion_margin_m`` (plus :data:`CLEARANCE_GAP_M`, for the gaps between the samples), the
+        baseline's ``slow[k]`` elsewhere; and which segments are free."""
+        margin = self._config.free_motion_margin_m + CLEARANCE_GAP_M
+        free = free_segments(X_path, hand_samples_H(hand_command), region, margin)
+        return time_profiled_path(q_path, X_path, free, slow, self._free_limits), free
 
     def _begin_preshape(self, memory: ExecutorMemory, t: float):
         wrt = memory.request.wrt
@@ -509,6 +580,13 @@ class ExecutionMachine:
         memory.path_q = q_path
         X_path = np.stack([self._kin.hand_pose(q) for q in q_path])
         transit_end = transit_end_index(X_path, wrt.instantiate(X_WO)[0])
+        memory.path_free = None
+        if memory.region is not None:
+            slow = ([self._limits(self._config.transit_speed_m_s)] * transit_end
+                    + [self._limits(self._config.approach_speed_m_s)] * (len(q_path) - 1 - transit_end))
+            memory.path_t, memory.path_free = self._profiled(memory.region, q_path, X_path, memory.hand_cmd, slow)
+            self._enter(memory, Phase.FOLLOW, t)
+            return
         t_transit = time_path(q_path[: transit_end + 1], X_path[: transit_end + 1], self._config.transit_speed_m_s,
                               self._config.rotation_speed_rad_s, self._kin.v_max)
         t_approach = time_path(q_path[transit_end:], X_path[transit_end:], self._config.approach_speed_m_s,
