@@ -9,9 +9,10 @@ top ``z = 0`` up to the object's top ``z_top``. The distance of a point ``p`` to
 ``d_xy(p) = min_i |p_xy - c_i|``: the distance to the nearest cylinder (the nearest centre in the plane gives the
 nearest cylinder, since the distance to a cylinder grows with the horizontal distance to its axis). ``d_xy`` is
 read from a raster of pixel ``h`` (:data:`RASTER_PIXEL_M`; ``scipy.ndimage.distance_transform_edt`` of the
-pixels holding a centre, out to :data:`RASTER_PAD_M` beyond them) less ``h sqrt(2)`` (the point and the centre
-are each within ``h / sqrt(2)`` of their pixels' centres), and beyond the raster as the distance to the
-centres' bounding box: never more than the true distance, and at most ``2 h sqrt(2)`` (7 mm) less. A point's
+pixels holding a centre, out to ``r +`` :data:`RASTER_PAD_M` beyond them) less ``h sqrt(2)`` (the point and the
+centre are each within ``h / sqrt(2)`` of their pixels' centres), and beyond the raster as the distance to the
+centres' bounding box: never more than the true distance; at most ``2 h sqrt(2)`` (7 mm) less on the raster,
+and beyond it (where the region is at least :data:`RASTER_PAD_M` away) possibly more. A point's
 *clearance* (:meth:`ObjectRegion.clearance`) is the smaller of its distance and its height above the table
 ``p_z``.
 
@@ -36,8 +37,8 @@ from wrt_drake import poses
 RASTER_PIXEL_M = 0.0025
 """Pixel of the raster of the horizontal distance to the believed positions (m)."""
 
-RASTER_PAD_M = 0.3
-"""How far beyond the believed positions the raster reaches (m); farther points use the bounding box."""
+RASTER_PAD_M = 0.25
+"""How far beyond the cylinders the raster reaches (m); farther points use the centres' bounding box."""
 
 MIN_SEGMENT_TIME_S = 1e-4
 """Shortest time between two samples of a timed path (s), so that the times strictly increase (the same as
@@ -69,8 +70,9 @@ class ObjectRegion:
             raise ValueError("an object region needs at least one believed position")
         object.__setattr__(self, "centres_xy", centres)
         low, high = centres.min(axis=0), centres.max(axis=0)
-        origin = low - RASTER_PAD_M
-        shape = np.ceil((high + RASTER_PAD_M - origin) / RASTER_PIXEL_M).astype(int) + 1
+        pad = self.radius_m + RASTER_PAD_M
+        origin = low - pad
+        shape = np.ceil((high + pad - origin) / RASTER_PIXEL_M).astype(int) + 1
         empty = np.ones(shape, dtype=bool)
         pixels = np.floor((centres - origin) / RASTER_PIXEL_M).astype(int)
         empty[pixels[:, 0], pixels[:, 1]] = False
@@ -78,8 +80,8 @@ class ObjectRegion:
         object.__setattr__(self, "_raster", (origin, raster, low, high))
 
     def horizontal_distance(self, points_xy: np.ndarray) -> np.ndarray:
-        """``d_xy``: a lower bound, within ``2 h sqrt(2)``, of each point's (M, 2) horizontal distance to the
-        nearest believed position (m; see the module docstring)."""
+        """``d_xy``: a lower bound of each point's (M, 2) horizontal distance to the nearest believed position (m;
+        within ``2 h sqrt(2)`` of it on the raster, see the module docstring)."""
         origin, raster, low, high = self._raster
         p = np.asarray(points_xy, dtype=float)
         pixels = np.floor((p - origin) / RASTER_PIXEL_M).astype(int)
