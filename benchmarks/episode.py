@@ -337,24 +337,39 @@ def compare_profiles(robots: tuple, episodes: tuple, args):
         for profile in profiles:
             run(WARM_UP, robot, args.wam_base, profile)
     print(f"{'episode':<34}{'robot':<10}{'motions':<10}{'actions':>8}{'best s':>8}{'median s':>10}{'best s/action':>15}"
-          f"  outcome")
-    best = defaultdict(float)
+          f"{'best CPU s':>12}  outcome")
+    best, best_cpu = defaultdict(float), defaultdict(float)
     actions = defaultdict(int)
     for spec in episodes:
         for robot in robots:
+            # the profiles' repeats interleaved, so that a busy spell of the machine slows both alike
+            runs = {profile: ([], [], None) for profile in profiles}
+            for _ in range(args.repeats):
+                for profile in profiles:
+                    wall_start, cpu_start = time.perf_counter(), time.process_time()
+                    record = run(spec, robot, args.wam_base, profile)
+                    runs[profile][0].append(time.perf_counter() - wall_start)
+                    runs[profile][1].append(time.process_time() - cpu_start)
+                    if record["status"] == "error":
+                        raise SystemExit(f"{spec} on the {robot} ({profile} motions) failed: {record['failure_reason']}")
+                    runs[profile] = (runs[profile][0], runs[profile][1], record)
             for profile in profiles:
-                times, record = timed_runs(spec, robot, args.repeats, args.wam_base, profile)
+                times, cpu, record = runs[profile]
                 n = max(int(record["actions"]), 1)
                 best[robot, profile] += min(times)
+                best_cpu[robot, profile] += min(cpu)
                 actions[robot, profile] += n
                 outcome = "success" if record["success"] else record["failure_reason"]
                 print(f"{' '.join(map(str, spec[:3])):<34}{robot:<10}{profile:<10}{record['actions']:>8}"
-                      f"{min(times):>8.2f}{statistics.median(times):>10.2f}{min(times) / n:>15.3f}  {outcome}")
+                      f"{min(times):>8.2f}{statistics.median(times):>10.2f}{min(times) / n:>15.3f}{min(cpu):>12.2f}"
+                      f"  {outcome}")
     for robot in robots:
         per_action = {profile: best[robot, profile] / actions[robot, profile] for profile in profiles}
+        cpu_per_action = {profile: best_cpu[robot, profile] / actions[robot, profile] for profile in profiles}
         print(f"{robot}: {per_action[BASELINE_MOTION]:.3f} s/action baseline ({actions[robot, BASELINE_MOTION]} "
               f"actions), {per_action[FAST_MOTION]:.3f} s/action fast ({actions[robot, FAST_MOTION]} actions): "
-              f"{per_action[BASELINE_MOTION] / per_action[FAST_MOTION]:.2f}x less wall time per action")
+              f"{per_action[BASELINE_MOTION] / per_action[FAST_MOTION]:.2f}x less wall time per action "
+              f"({cpu_per_action[BASELINE_MOTION] / cpu_per_action[FAST_MOTION]:.2f}x less CPU time)")
     for robot in robots:
         for profile in profiles:
             print_split(robot, args.wam_base, episodes, profile)

@@ -53,7 +53,7 @@ from typing import Callable, Protocol
 import numpy as np
 
 from wrt_drake import poses
-from wrt_drake.geometry.hand_points import hand_points_W
+from wrt_drake.geometry.hand_points import HAND_LINKS, hand_points_W
 from wrt_drake.robot import hand_layout
 from wrt_drake.scenario import FAST_MOTION, ExecutionConfig
 from wrt_drake.task.free_motion import ObjectRegion, SpeedLimits, free_segments, time_profiled_path
@@ -249,15 +249,20 @@ def interpolate_path(times: np.ndarray, q_path: np.ndarray, t: float) -> np.ndar
 
 
 @functools.lru_cache(maxsize=32)
-def _hand_samples(hand_command: tuple) -> np.ndarray:
-    points = hand_points_W(np.eye(4), np.array(hand_layout.expand_command(hand_command)), spacing=CLEARANCE_SPACING_M)
-    points.setflags(write=False)
-    return points
+def _hand_samples(hand_command: tuple) -> tuple[np.ndarray, ...]:
+    q = np.array(hand_layout.expand_command(hand_command))
+    groups = []
+    for link in HAND_LINKS:
+        points = hand_points_W(np.eye(4), q, links=link, spacing=CLEARANCE_SPACING_M)
+        points.setflags(write=False)
+        groups.append(points)
+    return tuple(groups)
 
 
-def hand_samples_H(hand_command) -> np.ndarray:
-    """Surface samples (M, 3) of every hand link in the hand frame H with the hand at ``hand_command``
-    (``[spread, f1, f2, f3]``), :data:`CLEARANCE_SPACING_M` apart (a shared read-only array)."""
+def hand_samples_H(hand_command) -> tuple[np.ndarray, ...]:
+    """Surface samples of every hand link in the hand frame H with the hand at ``hand_command``
+    (``[spread, f1, f2, f3]``), :data:`CLEARANCE_SPACING_M` apart: one (M_i, 3) array per link of
+    :data:`~wrt_drake.geometry.hand_points.HAND_LINKS` (shared read-only arrays)."""
     return _hand_samples(tuple(float(v) for v in hand_command))
 
 

@@ -145,30 +145,38 @@ def _points_along(X_WH_path: np.ndarray, points_H: np.ndarray) -> np.ndarray:
     return np.matmul(np.asarray(points_H, dtype=float)[None], X[:, :3, :3].transpose(0, 2, 1)) + X[:, None, :3, 3]
 
 
-def free_segments(X_WH_path: np.ndarray, points_H: np.ndarray, region: ObjectRegion, margin_m: float) -> np.ndarray:
+def free_segments(X_WH_path: np.ndarray, points_H, region: ObjectRegion, margin_m: float) -> np.ndarray:
     """Which segments ``k -> k+1`` (K - 1 booleans) of a hand path keep every hand sample more than
     ``margin_m`` clear of the region and the table, the sweep between the samples included (see the module
-    docstring)."""
+    docstring). ``points_H``: the hand's samples in H, (M, 3) or a list of such groups (one per link)."""
     X = np.asarray(X_WH_path, dtype=float)
-    points_H = np.asarray(points_H, dtype=float)
+    single = isinstance(points_H, np.ndarray) and points_H.ndim == 2
+    groups = [np.asarray(points_H, dtype=float)] if single else [np.asarray(g, dtype=float) for g in points_H]
     if len(X) < 2:
         return np.zeros(0, dtype=bool)
-    # The hand as a ball of radius ``ball`` about its samples' centroid c: a hand sample moves over a segment by
-    # at most |dc| + angle(dR) ball (a rotation about c and a translation), and is at least clearance(c) - ball
-    # clear of everything (the clearance is 1-Lipschitz); samples whose ball is not clear enough are checked
-    # point by point.
-    centroid_H = points_H.mean(axis=0)
-    ball = float(np.linalg.norm(points_H - centroid_H, axis=1).max())
-    c_W = X[:, :3, :3] @ centroid_H + X[:, :3, 3]
-    turn = np.array([poses.rotation_angle(X[k, :3, :3].T @ X[k + 1, :3, :3]) for k in range(len(X) - 1)])
+    R, t = X[:, :3, :3], X[:, :3, 3]
+    # The whole hand as a ball of radius ``ball`` about its samples' centroid c: a hand sample moves over a
+    # segment by at most |dc| + angle(dR) ball (a rotation about c and a translation).
+    every = np.vstack(groups)
+    centroid_H = every.mean(axis=0)
+    ball = float(np.linalg.norm(every - centroid_H, axis=1).max())
+    c_W = R @ centroid_H + t
+    turn = np.array([poses.rotation_angle(R[k].T @ R[k + 1]) for k in range(len(X) - 1)])
     sweep = np.linalg.norm(np.diff(c_W, axis=0), axis=1) + turn * ball
     needed = margin_m + 0.5 * np.concatenate([[sweep[0]], np.maximum(sweep[:-1], sweep[1:]), [sweep[-1]]])
-    clearance = region.clearance(c_W) - ball
-    close = np.nonzero(clearance <= needed)[0]
-    if len(close):
-        p_W = _points_along(X[close], points_H)
-        clearance[close] = region.clearance(p_W.reshape(-1, 3)).reshape(len(close), -1).min(axis=1)
-    return np.minimum(clearance[:-1], clearance[1:]) - 0.5 * sweep > margin_m
+    # Each group (link) as a ball about its centroid is at least clearance(centre) - radius clear (the
+    # clearance is 1-Lipschitz); only the groups whose ball is not clear enough are checked point by point.
+    clearance = np.empty((len(X), len(groups)))
+    for g, points in enumerate(groups):
+        centre = points.mean(axis=0)
+        radius = float(np.linalg.norm(points - centre, axis=1).max())
+        clearance[:, g] = region.clearance(R @ centre + t) - radius
+        close = np.nonzero(clearance[:, g] <= needed)[0]
+        if len(close):
+            p_W = _points_along(X[close], points)
+            clearance[close, g] = region.clearance(p_W.reshape(-1, 3)).reshape(len(close), -1).min(axis=1)
+    per_sample = clearance.min(axis=1)
+    return np.minimum(per_sample[:-1], per_sample[1:]) - 0.5 * sweep > margin_m
 
 
 def segment_time(X_a: np.ndarray, X_b: np.ndarray, q_a: np.ndarray, q_b: np.ndarray, limits: SpeedLimits) -> float:
