@@ -56,7 +56,7 @@ def add_parser(commands) -> argparse.ArgumentParser:
     from wrt_drake.app.option_types import PROBABILITY, SEED, Bounded
     from wrt_drake.experiments.campaign import PRESETS
     from wrt_drake.hardware.world import WORLDS
-    from wrt_drake.scenario import ROBOTS, UNCERTAINTY_LEVELS
+    from wrt_drake.scenario import MOTION_PROFILES, ROBOTS, UNCERTAINTY_LEVELS
 
     parser = commands.add_parser("experiment", help="run a campaign of episodes (the paper's Fig. 4-6) into a folder",
                                  description=DESCRIPTION, epilog=EPILOG,
@@ -85,6 +85,9 @@ def add_parser(commands) -> argparse.ArgumentParser:
                         help="the simulated robot's world behind the bus (needs --through-lcm): nominal (default, "
                              "the controller's model) or lab (hydroelastic, friction and mass off by up to 30 %%, "
                              "sensor noise x2, 10 ms status latency)")
+    parser.add_argument("--motion-profile", choices=MOTION_PROFILES,
+                        help="baseline (default: every motion timed as the recorded campaigns were) or fast (full "
+                             "speed where the belief says nothing can be touched; design.md, 'Fast free motion')")
     parser.add_argument("--workers", type=Bounded(int, 1, MAX_WORKERS), metavar="N",
                         help=f"local worker processes, 1 to {MAX_WORKERS} (default: all cores)")
     parser.add_argument("--scheduler", metavar="ADDRESS",
@@ -110,6 +113,7 @@ def campaign_from_args(args):
         "seed": args.seed,
         "through_lcm": True if args.through_lcm else None,
         "world": args.world,
+        "motion_profile": args.motion_profile,
     }
     preset = "quick" if args.quick else args.preset
     if args.resume and preset is None:
@@ -122,7 +126,8 @@ def campaign_from_args(args):
 def describe(campaign, trials: int) -> str:
     return (f"{trials} trials = {len(campaign.objects)} object(s) x {len(campaign.uncertainties)} level(s) x "
             f"{len(campaign.strategies)} strategy(ies) x {len(campaign.target_successes)} target(s) x "
-            f"{campaign.trials}; robot {campaign.robot}, seed {campaign.seed}; {campaign.path}\n"
+            f"{campaign.trials}; robot {campaign.robot}, seed {campaign.seed}; {campaign.path}, "
+            f"motion profile {campaign.motion_profile}\n"
             f"  objects: {' '.join(campaign.objects)}\n  uncertainty: {' '.join(campaign.uncertainties)}\n"
             f"  strategies: {' '.join(campaign.strategies)}\n"
             f"  target success: {' '.join(f'{t:g}' for t in campaign.target_successes)}")

@@ -24,6 +24,11 @@ controller's own model, or ``lab``). Neither enters the seeds, so a trial throug
 and seeds as the same trial on the direct path, and the nominal world reproduces it exactly. Both are left out of
 the manifest and the records on the direct path in the nominal world (their defaults), so campaigns recorded
 before they existed read, resume and re-run unchanged.
+
+The motion profile (``motion_profile``: ``baseline`` or ``fast``, the scenario's ``execution.motion_profile``)
+enters neither the seeds nor the trial ids either, so the same trials run under both profiles are paired; it
+too is left out of the manifest and the records at its default (``baseline``), which campaigns recorded
+before it existed ran with.
 """
 
 from __future__ import annotations
@@ -35,12 +40,14 @@ import numpy as np
 
 from wrt_drake.hardware.world import NOMINAL, WORLDS
 from wrt_drake.planning.procedures import POLICIES, SEARCH_POLICIES
-from wrt_drake.scenario import ROBOTS, UNCERTAINTY_LEVELS
+from wrt_drake.scenario import BASELINE_MOTION, MOTION_PROFILES, ROBOTS, UNCERTAINTY_LEVELS
 
 #: Depth of ``rrg-info`` / ``rrg-info-entropy`` written without one (the paper's Fig. 4/5 use D = 2).
 DEFAULT_DEPTH = 2
 #: Version of the trial/record layout; part of the manifest so that old results are not silently mixed in.
 FORMAT_VERSION = 1
+#: The motion profile of a manifest or a record that does not name one (made before the field existed).
+MOTION_BEFORE_THE_FIELD = BASELINE_MOTION
 
 
 class CampaignError(ValueError):
@@ -114,6 +121,7 @@ class Trial:
     pose_seed: int
     through_lcm: bool = False
     world: str = NOMINAL
+    motion_profile: str = BASELINE_MOTION
 
     @property
     def trial_id(self) -> str:
@@ -135,20 +143,29 @@ class Trial:
 
     @staticmethod
     def from_dict(data: dict) -> "Trial":
-        """The trial a :meth:`to_dict` (or a record) describes; absent path fields mean direct, nominal."""
+        """The trial a :meth:`to_dict` (or a record) describes; absent setting fields mean their defaults
+        (:data:`SETTING_DEFAULTS`: direct, nominal, baseline motions)."""
         fields = Trial.__dataclass_fields__
-        return Trial(**{key: data[key] for key in fields if key in data or key not in PATH_DEFAULTS})
+        return Trial(**{key: data[key] for key in fields if key in data or key not in SETTING_DEFAULTS})
 
 
 #: The path fields and their defaults (the direct simulation of the nominal world).
 PATH_DEFAULTS = {"through_lcm": False, "world": NOMINAL}
+#: Every field a manifest or a record leaves out at its default: the path and the motion profile. Campaigns
+#: recorded before these existed ran with exactly these.
+SETTING_DEFAULTS = PATH_DEFAULTS | {"motion_profile": BASELINE_MOTION}
 
 
 def _without_default_path(data: dict) -> dict:
-    """``data`` without the path fields if they say the direct path in the nominal world (else with both)."""
+    """``data`` without the path fields if they say the direct path in the nominal world (else with both),
+    and without the motion profile at its default."""
     if any(data[key] != value for key, value in PATH_DEFAULTS.items()):
-        return data
-    return {key: value for key, value in data.items() if key not in PATH_DEFAULTS}
+        dropped = set()
+    else:
+        dropped = set(PATH_DEFAULTS)
+    if data.get("motion_profile") == SETTING_DEFAULTS["motion_profile"]:
+        dropped.add("motion_profile")
+    return {key: value for key, value in data.items() if key not in dropped}
 
 
 #: Ready-made campaigns; options given on the command line replace a preset's values.
@@ -193,6 +210,7 @@ class Campaign:
     version: int = field(default=FORMAT_VERSION)
     through_lcm: bool = False
     world: str = NOMINAL
+    motion_profile: str = BASELINE_MOTION
 
     @staticmethod
     def from_preset(name: str, **overrides) -> "Campaign":
@@ -244,9 +262,12 @@ class Campaign:
         if self.world != NOMINAL and not self.through_lcm:
             raise CampaignError(f"world {self.world!r} is the simulated robot's behind the hardware interface; "
                                 f"it needs the path through the bus (--through-lcm)")
+        if self.motion_profile not in MOTION_PROFILES:
+            raise CampaignError(f"unknown motion profile {self.motion_profile!r}; choose from {', '.join(MOTION_PROFILES)}")
         return Campaign(objects=objects, uncertainties=levels, strategies=strategies, trials=int(self.trials),
                         target_successes=targets, robot=self.robot, seed=int(self.seed), version=self.version,
-                        through_lcm=bool(self.through_lcm), world=self.world)
+                        through_lcm=bool(self.through_lcm), world=self.world,
+                        motion_profile=self.motion_profile)
 
     def expand(self) -> list[Trial]:
         """Every trial of the campaign, in a fixed order: index, then level, object, strategy, target."""
@@ -263,7 +284,7 @@ class Campaign:
                             trials.append(Trial(object=name, uncertainty=level, strategy=strategy,
                                                 target_success=target, robot=spec.robot, index=index, seed=seed,
                                                 pose_seed=pose_seed, through_lcm=spec.through_lcm,
-                                                world=spec.world))
+                                                world=spec.world, motion_profile=spec.motion_profile))
         return trials
 
     def to_dict(self) -> dict:
@@ -278,6 +299,7 @@ class Campaign:
 
     @staticmethod
     def from_dict(data: dict) -> "Campaign":
+        """The campaign of a manifest; absent setting fields mean their defaults (:data:`SETTING_DEFAULTS`)."""
         fields = Campaign.__dataclass_fields__
         unknown = sorted(set(data) - set(fields))
         if unknown:
