@@ -4,7 +4,7 @@
 robot: wam
 object: power_drill
 nominal_pose: {x_m: 0.0, y_m: 0.0, theta_deg: 0.0}
-wam_base: [-0.65, -0.2, 0.0]   # the default mount (docs/design.md, "The WAM's mount")
+wam_base: [-0.65, -0.2, 0.02]   # the default mount (docs/design.md, "The WAM's mount")
 seed: 1
 belief: {uncertainty: low}
 hardware: true

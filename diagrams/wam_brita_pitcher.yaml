@@ -5,7 +5,7 @@ robot: wam
 object: brita_pitcher
 nominal_pose: {x_m: 0.0, y_m: 0.0, theta_deg: 0.0}
 true_pose: {x_m: 0.0, y_m: 0.0, theta_deg: -50.0}
-wam_base: [-0.65, -0.2, 0.0]   # the default mount (docs/design.md, "The WAM's mount")
+wam_base: [-0.65, -0.2, 0.02]   # the default mount (docs/design.md, "The WAM's mount")
 belief: {uncertainty: high}
 seed: 1
 plant:

@@ -12,9 +12,10 @@ from wrt_drake import poses
 from wrt_drake.cli import main
 from wrt_drake.objects.spec import list_objects, load_object
 from wrt_drake.scenario import Scenario
-from wrt_drake.systems.reachability import axis_quadrature, checkpoints, prior_quadrature, reach_report, reachable
+from wrt_drake.systems.reachability import (axis_quadrature, checkpoints, executable, prior_quadrature,
+                                            reach_report, reachable)
 from wrt_drake.systems.station import make_kinematics
-from wrt_drake.task.wrt import GOAL, INFO
+from wrt_drake.task.wrt import GOAL, INFO, WorldRelativeTrajectory
 from wrt_drake.task.wrt_library import wrt_set
 
 #: The quadrature the reach goals are judged on (cells per axis over +-3 sigma).
@@ -23,9 +24,16 @@ POINTS = (3, 3, 5)
 #: the toblerone keep one top touch (an open finger landing on the top's edge first tipped them over when the
 #: fingers closed along their long axis); the cup none (its top touches' fingers closed onto the table, and
 #: the estimator read the table as the cup: 0 of 3 at low uncertainty; its side touches reach 74 % and 38 %).
+#: Issue 15 asks two for every object: these are still open.
 FEWER_INFORMATIVE = {"spray_bottle": 1, "toblerone": 1, "cup": 0}
-#: The goal WRT's reachable mass measured at the default mount (all objects but the pitcher; see the test).
-GOAL_MASS = 0.96
+#: Issue 15's goal: the goal WRT reachable over this fraction of the high prior's mass (the pitcher excepted).
+GOAL_MASS = 0.99
+#: Goal WRTs still short of GOAL_MASS at the default mount, with the mass they do reach (measured 98.8 %,
+#: 98.8 % and 97.4 %). The giant tea cup's and the spray bottle's grasp points lie 3.7 cm and 2 cm farther
+#: back than the can's: with the object 10 cm nearer the base straight ahead (1.1 % of the mass) the arm
+#: reaches their grasp but no stand-off behind it (only straight above it, where the open fingers would come
+#: down on the rim). The drill's motor overhangs its grip, so its stand-off cannot rise (0.16 m straight back).
+GOAL_SHORT = {"giant_tea_cup": 0.985, "spray_bottle": 0.985, "power_drill": 0.97}
 
 
 def test_axis_quadrature_gives_each_cell_its_gaussian_mass():
@@ -74,10 +82,10 @@ def test_the_floating_hand_reaches_every_wrt_everywhere():
 @pytest.mark.parametrize("name", list_objects())
 def test_the_wam_reaches_the_goal_and_two_information_wrts(name):
     """At the default mount, over the high-uncertainty prior (5 cm, 30 deg; quadrature POINTS): at least two
-    information WRTs over >= 95 % of the mass (fewer for FEWER_INFORMATIVE), and the goal WRT over >= 96 % (the pitcher excepted: its handle
-    turned away is what re-orientation is for). Issue 15 asks for 99 % of the goal; at this mount the side
-    grasps reach 98.2 % (the cell 10 cm nearer the base, straight ahead, folds the arm past the elbow's
-    limit at the stand-off) and the cooler 96.4 % (its lift at the far cells): see docs/results.md."""
+    information WRTs over >= 95 % of the mass (fewer for FEWER_INFORMATIVE), and the goal WRT over >= 99 %
+    (less for GOAL_SHORT; the pitcher excepted: its handle turned away is what re-orientation is for). The
+    side grasps reach it with their WAM-only approach (``goal_grasp.wam_approach``: a stand-off 3 cm back
+    and 15 cm up), the cooler with the base 2 cm above the table top (its lift at the far cells)."""
     scenario = Scenario(robot="wam", object=name)
     rows = reach_report(make_kinematics(scenario), wrt_set(load_object(name), robot="wam"), np.zeros(3),
                         {"high": scenario.belief.sigma("high")}, 3.0, scenario.execution.lift_height_m,
@@ -89,8 +97,39 @@ def test_the_wam_reaches_the_goal_and_two_information_wrts(name):
     if name == "brita_pitcher":
         assert 0.5 < goal.mass["high"] < 0.99, mass
     else:
-        assert goal.mass["high"] >= GOAL_MASS, mass
+        assert goal.mass["high"] >= GOAL_SHORT.get(name, GOAL_MASS), mass
     assert len(informative) >= needed, mass
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["can", "cup", "tea_box"])
+def test_the_wams_side_grasps_run_clear_of_the_object_over_99_percent(name):
+    """Executable, not only reachable: the whole goal WRT planned as the executor plans it, its transit 5 cm
+    clear of the table and the object (the steeper stand-off still leaves the open fingers clear of it)."""
+    scenario = Scenario(robot="wam", object=name)
+    spec = load_object(name)
+    (row,) = reach_report(make_kinematics(scenario, spec), wrt_set(spec, robot="wam")[:1], np.zeros(3),
+                          {"high": scenario.belief.sigma("high")}, 3.0, scenario.execution.lift_height_m,
+                          points=POINTS, check_execution=True)
+    assert row.executable_mass["high"] >= GOAL_MASS, row
+
+
+def test_an_executable_wrt_is_a_reachable_one_whose_transit_is_clear():
+    """The spray bottle's goal with a stand-off only 3 cm back is reachable, but its transit cannot end 5 cm
+    clear of the bottle there; the WAM's own (4.7 cm back) is both."""
+    scenario = Scenario(robot="wam", object="spray_bottle")
+    spec = load_object("spray_bottle")
+    kinematics = make_kinematics(scenario, spec)
+    goal = wrt_set(spec, robot="wam")[0]
+    X_grasp = goal.X_OH[-1]
+    too_close = X_grasp.copy()
+    too_close[:3, 3] += [-0.03, 0.0, 0.15]
+    steep = WorldRelativeTrajectory(name="goal", kind=GOAL, X_OH=np.stack([too_close, X_grasp]))
+    X_WO = np.eye(4)
+    lift = scenario.execution.lift_height_m
+    assert reachable(kinematics, checkpoints(steep, X_WO, lift))
+    assert not executable(kinematics, steep, X_WO, lift)
+    assert executable(kinematics, goal, X_WO, lift)
 
 
 def test_reach_command_reports_json_and_fails_when_a_goal_is_short(capsys):
@@ -114,3 +153,16 @@ def test_reach_command_refuses_a_mount_that_cannot_reach_the_start_pose(capsys):
     assert main(["reach", "--object", "can", "--wam-base", "2.5", "0", "0", "--no-progress"]) == 2
     err = capsys.readouterr().err
     assert "cannot reach the start pose" in err and "--wam-base" in err and "Traceback" not in err
+
+
+def test_reach_command_reports_the_executable_fraction_when_asked(capsys):
+    argv = ["reach", "--object", "spray_bottle", "--levels", "high", "--points", "1", "1", "3", "--json",
+            "--no-progress"]
+    main(argv)
+    plain = json.loads(capsys.readouterr().out)["reports"][0]["wrts"]
+    assert all(row["executable_mass"] is None for row in plain)
+    main(argv + ["--executable"])
+    rows = json.loads(capsys.readouterr().out)["reports"][0]["wrts"]
+    assert [row["mass"] for row in rows] == [row["mass"] for row in plain]
+    assert all(0.0 <= row["executable_mass"]["high"] <= row["mass"]["high"] for row in rows)
+    assert rows[0]["executable_mass"]["high"] == pytest.approx(1.0)     # the goal at the nominal turns

@@ -181,13 +181,14 @@ class BeliefConfig:
         return None if self.refined_grid == "off" else self.sigma(self.refined_grid)
 
 
-#: The WAM's mount (m): its base bolted at the table top's height (z = 0) beside the table's -x edge, 0.65 m
-#: from the nominal pose toward -x and 0.2 m toward -y. Chosen with ``wrt-drake reach`` (docs/design.md, "The
+#: The WAM's mount (m): its base bolted on a 2 cm riser (z = 0.02) beside the table's -x edge, 0.65 m
+#: from the nominal pose toward -x and 0.2 m toward -y (the riser brings the cooler's lift at the far cells
+#: within reach). Chosen with ``wrt-drake reach`` (docs/design.md, "The
 #: WAM's mount"): the side grasps approach horizontally 6-17 cm above the table, which the WAM reaches with its
 #: forearm pointing down only 0.53-0.85 m from its shoulder axis, and the top-down grasps need the object within
 #: ~0.8 m; 0.2 m to the side keeps the grasps from straight ahead (the approach pointing away from the base,
 #: the arm folded) out of the elbow's reach limit. The floating hand's start pose does not depend on it.
-DEFAULT_WAM_BASE = (-0.65, -0.2, 0.0)
+DEFAULT_WAM_BASE = (-0.65, -0.2, 0.02)
 
 
 @dataclass

@@ -3,7 +3,8 @@
 For every WRT of the object (or of every bundled object), the fraction of the initial belief's probability
 mass, at each uncertainty level, for which the arm has joint solutions for the whole WRT: its every waypoint
 and, for the goal WRT, the lift (:mod:`wrt_drake.systems.reachability`). The robot, its mount (``wam_base``)
-and the nominal pose come from the scenario. Exit status 0 when every goal WRT is reachable over at least
+and the nominal pose come from the scenario. With ``--executable`` each row also gives the executable fraction:
+the whole path planned as the executor plans it, its transit clear of the table and the object. Exit status 0 when every goal WRT is reachable over at least
 ``--goal-mass`` of the last level's mass, 1 otherwise, 2 on bad input.
 """
 
@@ -46,6 +47,10 @@ def add_parser(commands) -> None:
                        metavar=("NX", "NY", "NT"), help="quadrature cells per axis, 1 to 15 (default 5 5 9)")
     reach.add_argument("--goal-mass", type=PROBABILITY, default=0.99, metavar="P",
                        help="the goal WRT must be reachable over this fraction of the mass (default 0.99)")
+    reach.add_argument("--executable", action="store_true",
+                       help="also the fraction the executor can run: the whole path planned from the start "
+                            "configuration and its transit clear of the table and the object by the transit "
+                            "margin (slower)")
     reach.add_argument("--json", action="store_true", help="print JSON instead of a table")
     reach.add_argument("--no-progress", action="store_true", help="no progress bar")
 
@@ -59,18 +64,19 @@ def _scenario(args):
     return loaded.with_changes(**changes)
 
 
-def object_report(scenario, points, levels, progress=None) -> dict:
-    """The reach report of the scenario's object as a JSON-ready dict."""
+def object_report(scenario, points, levels, progress=None, check_execution: bool = False) -> dict:
+    """The reach report of the scenario's object as a JSON-ready dict (with ``check_execution``, each row's
+    ``executable_mass`` too; else that key is None)."""
     from wrt_drake.systems.reachability import reach_report
     from wrt_drake.systems.station import load_scenario_object, make_kinematics
     from wrt_drake.task.wrt_library import wrt_set
 
     spec = load_scenario_object(scenario)
-    kinematics = make_kinematics(scenario)
+    kinematics = make_kinematics(scenario, spec if check_execution else None)
     sigmas = {level: scenario.belief.sigma(level) for level in levels}
     rows = reach_report(kinematics, wrt_set(spec, robot=scenario.robot), scenario.nominal_pose.as_vector(),
                         sigmas, scenario.belief.num_sigma, scenario.execution.lift_height_m,
-                        points=tuple(points), progress=progress)
+                        points=tuple(points), progress=progress, check_execution=check_execution)
     return {"object": spec.name, "robot": scenario.robot, "wam_base": list(scenario.wam_base),
             "wrts": [dataclasses.asdict(row) for row in rows]}
 
@@ -94,7 +100,7 @@ def main(args) -> int:
     reports = []
     for scenario in scenarios:
         try:
-            reports.append(object_report(scenario, args.points, args.levels))
+            reports.append(object_report(scenario, args.points, args.levels, check_execution=args.executable))
         except Unreachable as error:    # the mount cannot even reach the common start pose
             if bar is not None:
                 bar.close()
@@ -112,10 +118,13 @@ def main(args) -> int:
     else:
         print(f"robot {base.robot}, base {list(base.wam_base)} m; reachable fraction of the initial belief's mass "
               f"({', '.join(f'{lv}: {UNCERTAINTY_LEVELS[lv][0] * 100:g} cm / {UNCERTAINTY_LEVELS[lv][2]:g} deg' for lv in args.levels)})")
-        print(f"{'object':<16}{'WRT':<28}{'kind':<10}" + "".join(f"{lv:>8}" for lv in args.levels))
+        columns = [(lv, "mass", lv) for lv in args.levels]
+        if args.executable:
+            columns += [(lv, "executable_mass", f"{lv} run") for lv in args.levels]
+        print(f"{'object':<16}{'WRT':<28}{'kind':<10}" + "".join(f"{title:>10}" for _, _, title in columns))
         for report in reports:
             for row in report["wrts"]:
-                cells = "".join(f"{100 * row['mass'][lv]:7.1f}%" for lv in args.levels)
+                cells = "".join(f"{100 * row[key][lv]:9.1f}%" for lv, key, _ in columns)
                 print(f"{report['object']:<16}{row['name']:<28}{row['kind']:<10}{cells}")
         if short:
             print(f"goal WRT reachable over less than {100 * args.goal_mass:g} % of the {level} mass: "

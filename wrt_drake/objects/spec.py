@@ -32,6 +32,8 @@ The schema (units SI unless a key says ``_deg``; every number must be finite)::
       tolerance: {x_m: ..., y_m: ..., theta_deg: ...}      # required, each > 0
       wam_backoff_m: 0.003         # optional (default 0), >= 0: the WAM's grasp stops this far back along
                                    #   the palm normal (see GoalGrasp.wam_backoff_m)
+      wam_approach: {direction: [15, 0, 3], distance_m: 0.153}  # optional: the WAM's approach instead of
+                                   #   ``approach`` (see GoalGrasp.wam_approach); the floating hand keeps ``approach``
 
 Each kind of piece allows only its own size keys. The loader is strict on purpose: an unknown key, a
 missing required key or a bad value raises :class:`ObjectSpecError` naming the file and the key path,
@@ -287,6 +289,17 @@ class GoalGrasp:
     #: ~0.3 s, the wrist gives under the fingers' forces), so a grasp whose fingertips sweep close past a
     #: surface needs that clearance on the arm. ``tolerance`` still judges the grasp about ``pose``.
     wam_backoff_m: NonNegativeFloat = 0.0
+    #: The goal WRT's final straight move on the WAM, when it differs from ``approach`` (absent: ``approach``
+    #: on both robots). The arm cannot put the hand everywhere the gantry can: a stand-off 10.6 cm back and
+    #: 10.6 cm up from a side grasp of an object 10 cm nearer the base folds the arm past its wrist's reach,
+    #: where a steeper one (3 cm back, 15 cm up) is still reachable. The floating hand's goal WRT, and so its
+    #: recorded episodes, never see this key.
+    wam_approach: Approach | None = None
+
+    def approach_on(self, robot: str = "floating") -> Approach:
+        """The approach the goal WRT ends with on ``robot``: ``wam_approach`` on the WAM when given, else
+        ``approach``."""
+        return self.wam_approach if robot == "wam" and self.wam_approach is not None else self.approach
 
     def X_OH(self, robot: str = "floating") -> np.ndarray:
         """The grasp pose as a 4x4 transform (hand frame H in object frame O) on ``robot``: ``pose``, backed
@@ -298,10 +311,11 @@ class GoalGrasp:
 
     def X_OH_start(self, robot: str = "floating") -> np.ndarray:
         """Where the goal WRT starts on ``robot``: :meth:`X_OH` moved back by ``distance_m`` against the
-        approach direction."""
+        direction of :meth:`approach_on` (``p_start = p - R_OH d distance_m``, ``d`` the unit direction in H)."""
         x = self.X_OH(robot)
-        d = np.asarray(self.approach.direction, dtype=float)
-        x[:3, 3] -= x[:3, :3] @ d * self.approach.distance_m
+        approach = self.approach_on(robot)
+        d = np.asarray(approach.direction, dtype=float)
+        x[:3, 3] -= x[:3, :3] @ d * approach.distance_m
         return x
 
 

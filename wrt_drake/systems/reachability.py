@@ -7,6 +7,13 @@ WRT, the lift pose (the last waypoint raised by ``lift_height_m``). The first wa
 seeds (the transit to it is free in joint space); each later checkpoint is seeded by the previous solution,
 as the executor's path planner does.
 
+``tau(w)`` is *executable* when, beyond that, the executor could run it: IK along its whole densely sampled
+path from the start configuration (:meth:`~wrt_drake.systems.kinematics.ArmKinematics.plan`, the straight
+Cartesian segments and no jump between IK branches) and a transit to its first waypoint that keeps the arm and
+the hand :data:`~wrt_drake.systems.transit.TRANSIT_MARGIN_M` clear of the table and of the object at ``w``
+(the kinematics' transit planner), the check :func:`wrt_drake.systems.closed_loop.wrt_feasibility` makes
+in an episode. Executable implies reachable; the report counts it only where asked (it costs more).
+
 The reachable mass of ``tau`` is ``sum_w Pr(w) [tau(w) reachable]`` over a product quadrature of the initial
 Gaussian belief ``N(nominal, diag(sigma_x^2, sigma_y^2, sigma_theta^2))`` truncated at ``num_sigma``: each
 axis is cut into equal cells, each cell represented by its centre and weighted by its Gaussian mass
@@ -21,7 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from wrt_drake import poses
-from wrt_drake.systems.kinematics import ArmKinematics
+from wrt_drake.systems.kinematics import ArmKinematics, Unreachable
+from wrt_drake.task.execution_machine import TransitScene
 from wrt_drake.task.wrt import GOAL, WorldRelativeTrajectory
 
 #: Quadrature points per axis (x, y, theta) of the reachability report.
@@ -79,33 +87,53 @@ def reachable(kinematics: ArmKinematics, X_WH_checkpoints: np.ndarray) -> bool:
     return True
 
 
+def executable(kinematics: ArmKinematics, wrt: WorldRelativeTrajectory, X_WO: np.ndarray,
+               lift_height_m: float) -> bool:
+    """Whether the executor could run ``wrt`` with the object at ``X_WO`` from the start configuration: the
+    whole path planned (:meth:`ArmKinematics.plan`), its transit kept clear of the object at ``X_WO`` and the
+    table when ``kinematics`` has a transit planner (see the module docstring)."""
+    try:
+        kinematics.plan(checkpoints(wrt, X_WO, lift_height_m), kinematics.q_start,
+                        scene=TransitScene(X_WO, wrt.preshape_command()))
+    except Unreachable:
+        return False
+    return True
+
+
 @dataclass(frozen=True)
 class WrtReach:
-    """One WRT's row of the report: its reachable fraction of the prior's mass per uncertainty level."""
+    """One WRT's row of the report: its reachable fraction of the prior's mass per uncertainty level, and
+    (when asked for) its executable fraction."""
 
     name: str
     kind: str
     mass: dict[str, float]
+    executable_mass: dict[str, float] | None = None
 
 
 def reach_report(kinematics: ArmKinematics, wrts: list[WorldRelativeTrajectory], nominal_xyt: np.ndarray,
                  sigmas: dict[str, tuple[float, float, float]], num_sigma: float, lift_height_m: float,
                  points: tuple[int, int, int] = DEFAULT_POINTS,
-                 progress=None) -> list[WrtReach]:
-    """The reachable mass of every WRT at every uncertainty level in ``sigmas`` (level -> (sx, sy, st)).
+                 progress=None, check_execution: bool = False) -> list[WrtReach]:
+    """The reachable mass of every WRT at every uncertainty level in ``sigmas`` (level -> (sx, sy, st)); with
+    ``check_execution`` also the executable mass (:func:`executable`, tried only where reachable).
     ``progress(k, n)`` is called after each of the ``n`` (WRT, level) cells."""
     rows = []
     total = len(wrts) * len(sigmas)
     done = 0
     for wrt in wrts:
-        mass = {}
+        mass, executable_mass = {}, {}
         for level, sigma in sigmas.items():
             xyt, weights = prior_quadrature(nominal_xyt, sigma, num_sigma, points)
-            hit = np.array([reachable(kinematics, checkpoints(
-                wrt, poses.planar_pose_matrix(x, y, theta), lift_height_m)) for x, y, theta in xyt])
+            X_WO = [poses.planar_pose_matrix(x, y, theta) for x, y, theta in xyt]
+            hit = np.array([reachable(kinematics, checkpoints(wrt, X, lift_height_m)) for X in X_WO])
             mass[level] = float(np.sum(weights[hit]))
+            if check_execution:
+                runs = np.array([bool(h) and executable(kinematics, wrt, X, lift_height_m)
+                                 for h, X in zip(hit, X_WO)])
+                executable_mass[level] = float(np.sum(weights[runs]))
             done += 1
             if progress is not None:
                 progress(done, total)
-        rows.append(WrtReach(wrt.name, wrt.kind, mass))
+        rows.append(WrtReach(wrt.name, wrt.kind, mass, executable_mass if check_execution else None))
     return rows

@@ -12,7 +12,8 @@ from wrt_drake.task.wrt import GOAL, WorldRelativeTrajectory
 
 def goal_wrt(spec: ObjectSpec, robot: str = "floating") -> WorldRelativeTrajectory:
     """``tau*`` on ``robot``: from the stand-off pose straight along the approach direction to the goal grasp
-    (on the WAM backed off by the grasp's ``wam_backoff_m``, :meth:`~wrt_drake.objects.spec.GoalGrasp.X_OH`)."""
+    (on the WAM backed off by the grasp's ``wam_backoff_m``, :meth:`~wrt_drake.objects.spec.GoalGrasp.X_OH`,
+    and approached along its ``wam_approach`` when given, :meth:`~wrt_drake.objects.spec.GoalGrasp.approach_on`)."""
     grasp = spec.goal_grasp
     return WorldRelativeTrajectory(name="goal", kind=GOAL,
                                    X_OH=np.stack([grasp.X_OH_start(robot), grasp.X_OH(robot)]),
