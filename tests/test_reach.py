@@ -28,12 +28,14 @@ POINTS = (3, 3, 5)
 FEWER_INFORMATIVE = {"spray_bottle": 1, "toblerone": 1, "cup": 0}
 #: Issue 15's goal: the goal WRT reachable over this fraction of the high prior's mass (the pitcher excepted).
 GOAL_MASS = 0.99
-#: Goal WRTs still short of GOAL_MASS at the default mount, with the mass they do reach (measured 98.8 %,
-#: 98.8 % and 97.4 %). The giant tea cup's and the spray bottle's grasp points lie 3.7 cm and 2 cm farther
+#: Goal WRTs still short of GOAL_MASS at the default mount, with the mass they do reach (measured 97.8 %,
+#: 98.2 % and 97.4 %). The giant tea cup's and the spray bottle's grasp points lie 3.7 cm and 2 cm farther
 #: back than the can's: with the object 10 cm nearer the base straight ahead (1.1 % of the mass) the arm
-#: reaches their grasp but no stand-off behind it (only straight above it, where the open fingers would come
-#: down on the rim). The drill's motor overhangs its grip, so its stand-off cannot rise (0.16 m straight back).
-GOAL_SHORT = {"giant_tea_cup": 0.985, "spray_bottle": 0.985, "power_drill": 0.97}
+#: reaches their grasp but no stand-off behind it (IK from 60 random seeds), only straight above it, where the
+#: open fingers would come down on the rim (and, for the tall bottle, a stand-off clear of its top is out of
+#: reach); the far cells turned -72 deg are out of reach for the grasp itself. The drill's motor overhangs its
+#: grip, so its stand-off cannot rise (0.16 m straight back).
+GOAL_SHORT = {"giant_tea_cup": 0.975, "spray_bottle": 0.98, "power_drill": 0.97}
 
 
 def test_axis_quadrature_gives_each_cell_its_gaussian_mass():
@@ -84,8 +86,9 @@ def test_the_wam_reaches_the_goal_and_two_information_wrts(name):
     """At the default mount, over the high-uncertainty prior (5 cm, 30 deg; quadrature POINTS): at least two
     information WRTs over >= 95 % of the mass (fewer for FEWER_INFORMATIVE), and the goal WRT over >= 99 %
     (less for GOAL_SHORT; the pitcher excepted: its handle turned away is what re-orientation is for). The
-    side grasps reach it with their WAM-only approach (``goal_grasp.wam_approach``: a stand-off 3 cm back
-    and 15 cm up), the cooler with the base 2 cm above the table top (its lift at the far cells)."""
+    can's, cup's and tea box's side grasps reach it with their WAM-only approach (``goal_grasp.wam_approach``:
+    straight down to 3 cm back and 3 cm up, then 45 deg to the grasp), the cooler with the base 2 cm above
+    the table top (its lift at the far cells)."""
     scenario = Scenario(robot="wam", object=name)
     rows = reach_report(make_kinematics(scenario), wrt_set(load_object(name), robot="wam"), np.zeros(3),
                         {"high": scenario.belief.sigma("high")}, 3.0, scenario.execution.lift_height_m,
@@ -105,7 +108,8 @@ def test_the_wam_reaches_the_goal_and_two_information_wrts(name):
 @pytest.mark.parametrize("name", ["can", "cup", "tea_box"])
 def test_the_wams_side_grasps_run_clear_of_the_object_over_99_percent(name):
     """Executable, not only reachable: the whole goal WRT planned as the executor plans it, its transit 5 cm
-    clear of the table and the object (the steeper stand-off still leaves the open fingers clear of it)."""
+    clear of the table and the object (the WAM's approach from above still leaves the open fingers clear of
+    it)."""
     scenario = Scenario(robot="wam", object=name)
     spec = load_object(name)
     (row,) = reach_report(make_kinematics(scenario, spec), wrt_set(spec, robot="wam")[:1], np.zeros(3),
@@ -115,8 +119,8 @@ def test_the_wams_side_grasps_run_clear_of_the_object_over_99_percent(name):
 
 
 def test_an_executable_wrt_is_a_reachable_one_whose_transit_is_clear():
-    """The spray bottle's goal with a stand-off only 3 cm back is reachable, but its transit cannot end 5 cm
-    clear of the bottle there; the WAM's own (4.7 cm back) is both."""
+    """The spray bottle's goal with a stand-off only 3 cm back and 15 cm up is reachable, but there its transit
+    cannot end 5 cm clear of the bottle's top; from its own stand-off (10.6 cm back and up) it is both."""
     scenario = Scenario(robot="wam", object="spray_bottle")
     spec = load_object("spray_bottle")
     kinematics = make_kinematics(scenario, spec)

@@ -1,5 +1,5 @@
-"""The WAM's own goal approach (``goal_grasp.wam_approach``): a steeper stand-off the arm can reach, used on the
-WAM only, so the floating hand's goal WRTs (and its recorded campaigns) are untouched; and, in physics, the
+"""The WAM's own goal approach (``goal_grasp.wam_approach``): a short approach entered from straight above, which
+the arm reaches where the floating hand's stand-off is not, used on the WAM only, so the floating hand's goal WRTs (and its recorded campaigns) are untouched; and, in physics, the
 WAM's goal grasp of every object that has one still holds the object through the lift.
 """
 
@@ -14,13 +14,13 @@ from wrt_drake.systems.station_runner import StationRunner
 from wrt_drake.task.object_goal import goal_wrt
 
 #: The objects whose goal grasp has a WAM-only approach (models/objects/*.yaml ``wam_approach``).
-WAM_APPROACH = ("can", "cup", "giant_tea_cup", "spray_bottle", "tea_box")
+WAM_APPROACH = ("can", "cup", "tea_box")
 
 
-def _stand_off_offset_O(spec, robot: str) -> np.ndarray:
-    """Stand-off minus grasp position of ``robot``'s goal WRT, in the object frame (m)."""
+def _offsets_O(spec, robot: str) -> np.ndarray:
+    """Each waypoint's position minus the grasp's, in the object frame (m), of ``robot``'s goal WRT."""
     wrt = goal_wrt(spec, robot)
-    return wrt.X_OH[0][:3, 3] - wrt.X_OH[-1][:3, 3]
+    return wrt.X_OH[:, :3, 3] - wrt.X_OH[-1][:3, 3]
 
 
 def test_the_objects_with_a_wam_approach_are_the_ones_listed():
@@ -28,17 +28,19 @@ def test_the_objects_with_a_wam_approach_are_the_ones_listed():
 
 
 @pytest.mark.parametrize("name", WAM_APPROACH)
-def test_the_wam_stands_off_steeper_and_the_floating_hand_as_before(name):
+def test_the_wam_comes_down_behind_the_grasp_and_the_floating_hand_approaches_as_before(name):
     spec = load_object(name)
-    floating, wam = _stand_off_offset_O(spec, "floating"), _stand_off_offset_O(spec, "wam")
-    # the floating hand: 0.15 m along H (1, 0, 1) / sqrt 2, i.e. 10.6 cm back (-x_O) and 10.6 cm up
-    np.testing.assert_allclose(floating, [-0.15 / np.sqrt(2), 0.0, 0.15 / np.sqrt(2)], atol=1e-12)
-    # the WAM: at most 5 cm back and at least 14 cm up, about as far from the grasp
-    assert -0.05 <= wam[0] < 0.0 and wam[2] >= 0.14 and abs(wam[1]) < 1e-12
-    assert np.linalg.norm(wam) == pytest.approx(0.15, abs=0.005)
+    d = 0.15 / np.sqrt(2)
+    # the floating hand: 0.15 m along H (1, 0, 1) / sqrt 2, from 10.6 cm back (-x_O) and 10.6 cm up
+    np.testing.assert_allclose(_offsets_O(spec, "floating"), [[-d, 0.0, d], [0.0, 0.0, 0.0]], atol=1e-12)
+    # the WAM: straight down from 15 cm up to 3 cm back and 3 cm up, then the same 45 deg line to the grasp
+    np.testing.assert_allclose(_offsets_O(spec, "wam"), [[-0.03, 0.0, 0.15], [-0.03, 0.0, 0.03], [0.0, 0.0, 0.0]],
+                               atol=2e-4)
     # the grasp itself and the hand's orientation are the same on both robots
-    np.testing.assert_array_equal(goal_wrt(spec, "wam").X_OH[-1], goal_wrt(spec, "floating").X_OH[-1])
-    np.testing.assert_array_equal(goal_wrt(spec, "wam").X_OH[0][:3, :3], goal_wrt(spec, "floating").X_OH[0][:3, :3])
+    wam, floating = goal_wrt(spec, "wam").X_OH, goal_wrt(spec, "floating").X_OH
+    np.testing.assert_array_equal(wam[-1], floating[-1])
+    for X in wam:
+        np.testing.assert_array_equal(X[:3, :3], floating[0][:3, :3])
 
 
 def test_without_a_wam_approach_both_robots_share_the_approach():
@@ -56,7 +58,9 @@ def _can_data(**wam_approach):
 def test_a_wam_approach_is_checked_like_the_approach(tmp_path):
     spec = parse_object(_can_data(direction=[0, 0, 2], distance_m=0.2), tmp_path / "can.yaml")
     assert spec.goal_grasp.wam_approach.direction == (0.0, 0.0, 1.0)      # normalised
-    np.testing.assert_allclose(_stand_off_offset_O(spec, "wam"), [-0.2, 0.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(_offsets_O(spec, "wam"), [[-0.2, 0.0, 0.0], [0.0, 0.0, 0.0]], atol=1e-12)
+    with pytest.raises(ObjectSpecError, match=r"goal_grasp\.wam_approach\.rise_m"):
+        parse_object(_can_data(direction=[1, 0, 1], rise_m=-0.05), tmp_path / "can.yaml")
     with pytest.raises(ObjectSpecError, match=r"goal_grasp\.wam_approach\.distance_m"):
         parse_object(_can_data(direction=[1, 0, 1], distance_m=-0.1), tmp_path / "can.yaml")
     with pytest.raises(ObjectSpecError, match=r"goal_grasp\.wam_approach\.direction"):
@@ -70,7 +74,8 @@ def test_a_wam_approach_is_checked_like_the_approach(tmp_path):
 @pytest.mark.parametrize("true_pose, assumed_offset", [
     ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0)),           # the goal WRT at the true pose
     ((0.03, -0.02, 10.0), (0.005, -0.003, -3.0)),  # ... instantiated 5 mm, 3 mm and 3 deg off it
-], ids=["at-true-pose", "small-offset"])
+    ((0.0, 0.0, 0.0), (0.008, 0.0, 0.0)),          # the object 8 mm nearer the robot than assumed (a steep
+], ids=["at-true-pose", "small-offset", "nearer"])  # stand-off's palm came down on its top edge there)
 def test_the_wams_goal_grasp_from_its_own_approach_holds_through_the_lift(name, true_pose, assumed_offset):
     x, y, theta_deg = true_pose
     scenario = scenario_from_dict({"robot": "wam", "object": name,

@@ -22,11 +22,13 @@ goal_grasp:
   # from the start pose ends clear of the object and the table (with a level stand-off 0.10 m back the
   # open fingers swept into the object or the table during the transit).
   approach: {direction: [1, 0, 1], distance_m: 0.15}
-  # On the WAM the stand-off is steeper: 3 cm back and 15 cm up (wam_approach). From the floating hand's
-  # (10.6 cm back and up) the arm could not reach the stand-off with the object 10 cm nearer the base
-  # straight ahead (the wrist folds past its limit there), though it reaches the grasp itself; `wrt-drake
-  # reach` counts the goal over 99.5 % of the high prior with it (98.2 % before).
-  wam_approach: {direction: [15, 0, 3], distance_m: 0.153}
+  # On the WAM a short approach entered from above (wam_approach): straight down to 3 cm back and 3 cm up,
+  # then along H (1, 0, 1) to the grasp. The floating hand's stand-off (10.6 cm back and up) is out of the
+  # arm's reach with the can 10 cm nearer the base straight ahead (the wrist folds past its limit), though
+  # the grasp is not; `wrt-drake reach` counts the goal over 99.5 % of the high prior with it (98.2 % before).
+  # (A steep stand-off, 3 cm back and 15 cm up, reached as far, but its palm came down on the top edge of
+  # an object 8 mm nearer than assumed; the last 4.2 cm at 45 deg push it as the floating hand's does.)
+  wam_approach: {direction: [1, 0, 1], distance_m: 0.0424, rise_m: 0.12}
   # Verified (floating hand and WAM): offsets of +-0.8 and +-1.0 half-width in x or y are lifted whenever
   # they end in the region. x is the depth along the approach: with the can more than ~7 mm farther than
   # assumed the fingers pull it onto the palm (so it still ends near dx = 0) but the squeeze is spent and

@@ -32,11 +32,6 @@ goal_grasp:
   # from the start pose ends clear of the object and the table (with a level stand-off 0.10 m back the
   # open fingers swept into the object or the table during the transit).
   approach: {direction: [1, 0, 1], distance_m: 0.15}
-  # On the WAM the stand-off is steeper: 4.7 cm back and 14.2 cm up (wam_approach; 3 cm back fails the 5 cm transit clearance). From the floating hand's
-  # (10.6 cm back and up) the arm could not reach the stand-off with the object 10 cm nearer the base
-  # straight ahead (the wrist folds past its limit there), though it reaches the grasp itself; `wrt-drake
-  # reach` counts the goal over 98.8 % of the high prior with it (98.2 % before).
-  wam_approach: {direction: [3, 0, 1], distance_m: 0.15}
   tolerance: {x_m: 0.012, y_m: 0.02, theta_deg: 12}
   # W_G: the grasp displacements (object off the pose the goal WRT is instantiated at) that still end
   # inside the tolerance and hold, every corner checked on the floating hand by

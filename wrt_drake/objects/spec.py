@@ -32,8 +32,9 @@ The schema (units SI unless a key says ``_deg``; every number must be finite)::
       tolerance: {x_m: ..., y_m: ..., theta_deg: ...}      # required, each > 0
       wam_backoff_m: 0.003         # optional (default 0), >= 0: the WAM's grasp stops this far back along
                                    #   the palm normal (see GoalGrasp.wam_backoff_m)
-      wam_approach: {direction: [15, 0, 3], distance_m: 0.153}  # optional: the WAM's approach instead of
-                                   #   ``approach`` (see GoalGrasp.wam_approach); the floating hand keeps ``approach``
+      wam_approach: {direction: [1, 0, 1], distance_m: 0.042, rise_m: 0.12}  # optional: the WAM's approach
+                                   #   instead of ``approach``, from rise_m (>= 0, default 0) straight above its
+                                   #   start (see GoalGrasp.wam_approach); the floating hand keeps ``approach``
 
 Each kind of piece allows only its own size keys. The loader is strict on purpose: an unknown key, a
 missing required key or a bad value raises :class:`ObjectSpecError` naming the file and the key path,
@@ -239,6 +240,14 @@ class Approach:
 
 
 @dataclass(frozen=True)
+class WamApproach(Approach):
+    """The WAM's own goal approach: :class:`Approach`, entered from ``rise_m`` (>= 0) straight above its start
+    (along +z_O): the hand comes down vertically to the approach's start, then moves along ``direction``."""
+
+    rise_m: NonNegativeFloat = 0.0
+
+
+@dataclass(frozen=True)
 class Tolerance:
     """Half-widths of the goal region of the planar hand-object offset (theta ignored if symmetric), > 0."""
 
@@ -289,12 +298,12 @@ class GoalGrasp:
     #: ~0.3 s, the wrist gives under the fingers' forces), so a grasp whose fingertips sweep close past a
     #: surface needs that clearance on the arm. ``tolerance`` still judges the grasp about ``pose``.
     wam_backoff_m: NonNegativeFloat = 0.0
-    #: The goal WRT's final straight move on the WAM, when it differs from ``approach`` (absent: ``approach``
-    #: on both robots). The arm cannot put the hand everywhere the gantry can: a stand-off 10.6 cm back and
-    #: 10.6 cm up from a side grasp of an object 10 cm nearer the base folds the arm past its wrist's reach,
-    #: where a steeper one (3 cm back, 15 cm up) is still reachable. The floating hand's goal WRT, and so its
-    #: recorded episodes, never see this key.
-    wam_approach: Approach | None = None
+    #: The goal WRT's approach on the WAM, when it differs from ``approach`` (absent: ``approach`` on both
+    #: robots). The arm cannot put the hand everywhere the gantry can: with an object 10 cm nearer the base
+    #: straight ahead, a side grasp's stand-off 10.6 cm back and 10.6 cm up folds the arm past its wrist's
+    #: reach, though the grasp itself is reached; a short approach (3 cm back and up) entered from straight
+    #: above (``rise_m``) is. The floating hand's goal WRT, and so its recorded episodes, never see this key.
+    wam_approach: WamApproach | None = None
 
     def approach_on(self, robot: str = "floating") -> Approach:
         """The approach the goal WRT ends with on ``robot``: ``wam_approach`` on the WAM when given, else

@@ -13,10 +13,16 @@ from wrt_drake.task.wrt import GOAL, WorldRelativeTrajectory
 def goal_wrt(spec: ObjectSpec, robot: str = "floating") -> WorldRelativeTrajectory:
     """``tau*`` on ``robot``: from the stand-off pose straight along the approach direction to the goal grasp
     (on the WAM backed off by the grasp's ``wam_backoff_m``, :meth:`~wrt_drake.objects.spec.GoalGrasp.X_OH`,
-    and approached along its ``wam_approach`` when given, :meth:`~wrt_drake.objects.spec.GoalGrasp.approach_on`)."""
+    and approached along its ``wam_approach`` when given, :meth:`~wrt_drake.objects.spec.GoalGrasp.approach_on`,
+    from ``rise_m`` straight above the approach's start: ``[X_start + rise_m z_O, X_start, X_grasp]``)."""
     grasp = spec.goal_grasp
-    return WorldRelativeTrajectory(name="goal", kind=GOAL,
-                                   X_OH=np.stack([grasp.X_OH_start(robot), grasp.X_OH(robot)]),
+    waypoints = [grasp.X_OH_start(robot), grasp.X_OH(robot)]
+    rise_m = getattr(grasp.approach_on(robot), "rise_m", 0.0)
+    if rise_m > 0.0:                    # the WAM's approach entered from straight above its start
+        above = waypoints[0].copy()
+        above[2, 3] += rise_m
+        waypoints.insert(0, above)
+    return WorldRelativeTrajectory(name="goal", kind=GOAL, X_OH=np.stack(waypoints),
                                    spread=np.deg2rad(grasp.spread_deg),
                                    description=f"goal grasp of the {spec.name}")
 
