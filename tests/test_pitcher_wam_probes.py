@@ -3,7 +3,7 @@
 On the WAM the pitcher had only touches of its body's near side and of its top, which say little about the
 position along the handle's axis (the goal grasp's tightest tolerance, 9 mm) or the turn; the floating hand's
 spout_end_touch, which measures the former, is on the far side, out of the WAM's reach. The two probes move
-the hand palm down (reachable at any turn), the fingertips of F1 and F2 leading, onto the back and the -v side
+the hand palm down (reachable at any turn), the open fingertips of F1 and F2 leading, onto the back and the -v side
 of the handle's grip. Checked here: they are the WAM's alone, the arm reaches them over the high prior, the
 sensed fingertip is what meets the handle and the stop measures the displacement along the probe, and in
 physics they neither tip nor push the pitcher.
@@ -37,7 +37,8 @@ FLOATING_SET = ["goal", "body_touch_minus_v", "top_touch", "spout_end_touch", "r
 #: The quadrature of the high-uncertainty prior the reach goals are judged on (as in tests/test_reach.py).
 POINTS = (3, 3, 5)
 #: Physics limits for one probe: the pitcher's z axis stays within this of the vertical at every step, and it
-#: moves at most this far and turns at most this much (measured: <= 0.6 mm, <= 0.8 deg, <= 0.4 deg of tilt).
+#: moves at most this far and turns at most this much per run (measured: <= 0.6 mm, <= 0.8 deg, <= 0.2 deg of
+#: tilt).
 MAX_TILT_RAD = np.deg2rad(2.0)
 MAX_SHIFT_M = 0.003
 MAX_TURN_RAD = np.deg2rad(2.0)
@@ -108,24 +109,30 @@ def test_a_probe_meets_the_handle_with_a_fingertip_and_its_stop_measures_the_dis
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name, true_pose", [
-    ("wam_handle_back_fingertips", (0.02, -0.02, 10.0)),    # 2.8 cm and 10 deg off where the probe aims
-    ("wam_handle_side_fingertips", (0.0, 0.0, 8.0)),
+@pytest.mark.parametrize("name, true_pose, assumed", [
+    ("wam_handle_back_fingertips", (0.02, -0.02, 10.0), (0.0, 0.0, 0.0)),      # 2.8 cm and 10 deg off the aim
+    ("wam_handle_side_fingertips", (-0.0012, -0.0057, 17.27), (0.0, -0.0097, 14.4)),
 ])
-def test_a_probe_does_not_tip_or_push_the_pitcher(name, true_pose):
-    """Physics on the WAM: the probe, instantiated at the nominal pose while the pitcher stands at ``true_pose``
-    (x m, y m, theta deg), ends, feels the handle with a fingertip, and leaves the pitcher upright where it was."""
+def test_a_probe_twice_in_a_row_does_not_tip_or_push_the_pitcher(name, true_pose, assumed):
+    """Physics on the WAM: the probe, instantiated at ``assumed`` while the pitcher stands at ``true_pose`` (x m,
+    y m, theta deg), twice in a row, feels the handle with a fingertip each time and leaves the pitcher upright
+    where it was. The second run starts where the first ended, with a fingertip on the handle: the executor
+    opens the fingers before the arm moves, and with the fingers at preshape 20 deg that swung the fingertip
+    into the handle (the second of these two runs pushed the pitcher 6 mm and 8 deg; in an episode 33 mm and
+    22 deg, with the belief 4 mm and 2 deg off)."""
     x, y, theta = true_pose
     runner = StationRunner(scenario_from_dict({"robot": "wam", "object": PITCHER,
                                                "true_pose": {"x_m": x, "y_m": y, "theta_deg": theta}}),
                            record_object_trace=True)
     wrt = _wam_wrts()[name]
-    run = runner.execute(wrt, np.eye(4), lift=False)
-    assert run.status == "done", run.message
-    felt = [c.kind for c in run.observation.aspect(ARM_ASPECT).contacts]
-    assert "fingertip_ft" in felt, felt
+    X_WO_assumed = poses.planar_pose_matrix(assumed[0], assumed[1], np.deg2rad(assumed[2]))
+    for attempt in (1, 2):
+        run = runner.execute(wrt, X_WO_assumed, lift=False)
+        assert run.status == "done", (attempt, run.message)
+        felt = [c.kind for c in run.observation.aspect(ARM_ASPECT).contacts]
+        assert "fingertip_ft" in felt, (attempt, felt)
+        before, after = (poses.planar_pose_from_matrix(X) for X in (run.X_WO_before, run.X_WO_after))
+        assert np.hypot(*(after[:2] - before[:2])) < MAX_SHIFT_M, attempt
+        assert abs(float(poses.wrap_angle(after[2] - before[2]))) < MAX_TURN_RAD, attempt
     worst = max(float(np.arccos(np.clip(X[2, 2], -1.0, 1.0))) for _, X in runner.object_trace)
     assert worst < MAX_TILT_RAD, f"tilted {np.rad2deg(worst):.1f} deg"
-    before, after = (poses.planar_pose_from_matrix(X) for X in (run.X_WO_before, run.X_WO_after))
-    assert np.hypot(*(after[:2] - before[:2])) < MAX_SHIFT_M
-    assert abs(float(poses.wrap_angle(after[2] - before[2]))) < MAX_TURN_RAD

@@ -108,41 +108,44 @@ wrts:
       - {xyz_m: [-0.004, 0.002, 0.62], rpy_deg: [180, 0, 60]}
       - {xyz_m: [-0.004, 0.002, 0.36], rpy_deg: [180, 0, 60]}
   # WAM-only fingertip probes (the handle's back and side). The hand is palm down (which the WAM's wrist reaches
-  # at any turn of the pitcher, like the top touches) with the fingers at preshape 20 deg and spread 0, so F1 and
-  # F2 hang 7 cm below the palm and their fingertips lead the palm axis by 14.3 cm along the motion: the sensed
-  # fingertip (6-axis F/T: location and normal) is the hand's leading surface, 13 mm ahead of the unsensed inner
-  # link (at preshape 30-70 deg the inner link's distal end leads, and a probe pushed the pitcher 39 mm unfelt),
-  # and the palm trails 10 cm behind the face it probes, clear of the body. F3 trails on the far side of the palm.
-  # The hand descends vertically 5-8 cm behind the face and then moves horizontally along the probe direction
-  # (the guarded move stops at the first contact).
+  # at any turn of the pitcher, like the top touches) with the fingers open (preshape 0) and spread 0, so the
+  # fingertips of F1 and F2, 5 cm apart, lead the palm axis by 16.6 cm along the motion: the sensed fingertip
+  # (6-axis F/T: location and normal) is the hand's leading surface, 3.5 cm ahead of the unsensed inner link, and
+  # the palm trails 12 cm behind the face it probes, clear of the body. F3 trails on the far side of the palm.
+  # The hand descends vertically behind the face and then moves horizontally along the probe direction (the
+  # guarded move stops at the first contact). Why open fingers: at preshape 30-70 deg the inner link's unsensed
+  # distal end leads, and a probe pushed the pitcher 39 mm unfelt; at 20 deg the fingertip leads, but the next
+  # action opens the fingers before the arm moves, the fingertip resting on the handle swung into it, and in
+  # episodes the pitcher was pushed up to 34 mm and 22 deg (at 0 deg there is nothing left to open).
   - name: wam_handle_back_fingertips
     kind: info
     robots: [wam]
     description: >-
-      WAM only: the fingertips of F1 and F2 (spread 0, 5 cm apart across the handle) move along +u (u = (0.866,
-      -0.5), the handle's axis) onto the back of the handle's grip (its -u face, 0.145 m behind the body's
-      centre) 0.12 m above the table, from 5 cm behind it, ending 4 cm past it. Informs the displacement along
-      the handle's axis, which the goal grasp's 9 mm tolerance is tightest on and which no other WAM WRT
-      measures: the floating hand's spout_end_touch measures it from the far side, out of the WAM's reach.
-      Which fingertip touches also tells the grip's side-to-side offset. In physics the pitcher moves < 1 mm.
+      WAM only: the fingertips of F1 and F2 (open, spread 0, 5 cm apart across the handle) move along +u
+      (u = (0.866, -0.5), the handle's axis) onto the back of the handle's grip (its -u face, 0.145 m behind
+      the body's centre) about 0.13 m above the table, from 3 cm behind it, ending 4 cm past it. Informs the
+      displacement along the handle's axis, which the goal grasp's 9 mm tolerance is tightest on and which no
+      other WAM WRT measures: the floating hand's spout_end_touch measures it from the far side, out of the
+      WAM's reach. Which fingertip touches also tells the grip's side-to-side offset.
     spread_deg: 0
-    preshape_deg: 20
+    preshape_deg: 0
     waypoints:
-      - {xyz_m: [-0.2927, 0.1690, 0.53], rpy_deg: [180, 0, -120]}
-      - {xyz_m: [-0.2927, 0.1690, 0.27], rpy_deg: [180, 0, -120]}
-      - {xyz_m: [-0.2148, 0.1240, 0.27], rpy_deg: [180, 0, -120]}
+      - {xyz_m: [-0.2953, 0.1705, 0.53], rpy_deg: [180, 0, -120]}
+      - {xyz_m: [-0.2953, 0.1705, 0.24], rpy_deg: [180, 0, -120]}
+      - {xyz_m: [-0.2347, 0.1355, 0.24], rpy_deg: [180, 0, -120]}
   - name: wam_handle_side_fingertips
     kind: info
     robots: [wam]
     description: >-
-      WAM only: the fingertips of F1 and F2 (spread 0, 5 cm apart along u either side of the grip's centre)
-      move along +v (v = (0.5, 0.866)) onto the -v side of the handle (the grip's side, 0.1325 m behind the
-      body's centre along -u) 0.10 m above the table, from 8 cm before it, ending 5 cm past it. With the
-      body's -v side (body_touch_minus_v, the top touches) it informs the pitcher's turn: one degree turns the
-      handle 2.3 mm across, where the body's side turns by a fraction of that under the palm.
+      WAM only: the fingertips of F1 and F2 (open, spread 0, 5 cm apart along u: one on the grip's centre,
+      0.1325 m behind the body's centre along -u, the other 5 cm farther back, in the air behind the handle)
+      move along +v (v = (0.5, 0.866)) onto the -v side of the handle's grip about 0.13 m above the table,
+      from 8 cm before it, ending 5 cm past it. (Centred on the grip, the two fingertips passed either side of
+      its 25 mm and touched it only by their edges.) With the body's -v side (body_touch_minus_v, the top
+      touches) it informs the pitcher's turn: one degree moves the handle 2.3 mm across.
     spread_deg: 0
-    preshape_deg: 20
+    preshape_deg: 0
     waypoints:
-      - {xyz_m: [-0.2337, -0.1399, 0.53], rpy_deg: [180, 0, -30]}
-      - {xyz_m: [-0.2337, -0.1399, 0.25], rpy_deg: [180, 0, -30]}
-      - {xyz_m: [-0.1687, -0.0273, 0.25], rpy_deg: [180, 0, -30]}
+      - {xyz_m: [-0.2669, -0.1473, 0.53], rpy_deg: [180, 0, -30]}
+      - {xyz_m: [-0.2669, -0.1473, 0.24], rpy_deg: [180, 0, -30]}
+      - {xyz_m: [-0.2019, -0.0347, 0.24], rpy_deg: [180, 0, -30]}
