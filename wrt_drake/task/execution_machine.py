@@ -112,6 +112,17 @@ REORIENT_WITHDRAW_M = 0.08
 """How far the open hand backs off upward after a re-orientation at the guarded approach's speed (m); it goes on
 up faster from there (:meth:`ExecutionMachine._withdraw_path`)."""
 
+RETREAT_RISE_M = 0.08
+"""A collision-checking arm's retreat (the WAM's, :meth:`ExecutionMachine._guarded_retreat`) rises straight up this
+far at the guarded approach's speed after backing out of the WRT's guarded segment (m), then on at the transit
+speed."""
+
+RETREAT_OVER_START_M = 0.10
+"""... and comes back to the start configuration straight down from this far above its hand pose (m)."""
+
+STRAIGHT_UP_TOLERANCE_M = 0.005
+"""Farthest (m, horizontally) a sample of a straight-up path may put the hand from its vertical line."""
+
 MIN_SEGMENT_TIME_S = 1e-4
 """Shortest time between two samples of a timed path (s), so that the times strictly increase."""
 
@@ -257,6 +268,8 @@ class ArmPlanner(Protocol):
     def plan(self, X_WH_waypoints: np.ndarray, q_from: np.ndarray, max_joint_jump: float = ...,
              names: list[str] | None = None, scene: TransitScene | None = None) -> np.ndarray: ...
 
+    def transit_path(self, q_from: np.ndarray, q_to: np.ndarray, scene: TransitScene | None) -> np.ndarray: ...
+
 
 # ------------------------------------------------------------------------------------------- memory
 @dataclass
@@ -288,6 +301,7 @@ class ExecutorMemory:
     finger_q: tuple = ((), (), ())
     stop_inner: np.ndarray | None = None
     path_back: np.ndarray | None = None
+    path_back_guarded: int = 0   # path_back[:path_back_guarded]: from the stop back out to the WRT's first waypoint
     result: ExecutionResult | None = None
     note: str = ""         # why a re-orientation let go without turning (its result's message)
     turned: bool = False   # a re-orientation's turn was carried out
@@ -401,10 +415,95 @@ class ExecutionMachine:
         memory.finger_contacts, memory.finger_q = ((), (), ()), ((), (), ())
         if np.max(np.abs(arm_q - self._kin.q_start)) > AT_START_TOLERANCE_RAD:
             self._enter(memory, Phase.OPEN, t)
-            memory.path_q, memory.path_t = self._timed(self._retreat_path(memory, arm_q),
-                                                       self._config.transit_speed_m_s)
+            memory.path_q, memory.path_t = self._timed_retreat(memory, arm_q)
         else:
             self._begin_preshape(memory, t)
+
+    def _timed_retreat(self, memory: ExecutorMemory, arm_q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The timed way back to the start: for an arm whose planner checks collisions (the WAM), back out the
+        way the guarded move came in (:meth:`_guarded_retreat`); else :meth:`_retreat_path` at
+        ``transit_speed_m_s``."""
+        if (getattr(self._kin, "transit_planner", None) is not None and memory.path_back is not None
+                and memory.path_back_guarded > 0
+                and np.max(np.abs(memory.path_back[0] - arm_q)) < PATH_BACK_MATCH_RAD):
+            return self._guarded_retreat(memory, arm_q)
+        return self._timed(self._retreat_path(memory, arm_q), self._config.transit_speed_m_s)
+
+    def _guarded_retreat(self, memory: ExecutorMemory, arm_q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The WAM's way back to the start after a WRT, timed, in four legs:
+
+        1. *back*: the executed guarded segment reversed, from where the arm stopped out to the sample nearest
+           the WRT's first waypoint, at ``approach_speed_m_s`` (the corridor the hand swept at that speed
+           without touching anything but what stopped it);
+        2. *up*: straight up, the first :data:`RETREAT_RISE_M` at ``approach_speed_m_s``, then at
+           ``transit_speed_m_s`` to ``z_up = max(z_out + RETREAT_RISE_M, z_start + RETREAT_OVER_START_M)``;
+        3. *over*: the planner's transit (kept clear of the object at the request's assumed pose, the fingers
+           open) to the configuration :data:`RETREAT_OVER_START_M` straight above the start;
+        4. *down*: straight down onto the start configuration (the rise from it, reversed), both at
+           ``transit_speed_m_s``.
+
+        Reversing the whole executed path at the transit speed (what the floating hand does) swept the WAM's
+        open fingers through the object: its PD lags a fast command by up to 0.2 rad (10 cm at the hand), so
+        the reversed path it tracked cut inside the one it came in on, and the open fingers of a hand at the
+        start's height reach down to the top of a tall object (the pitcher's lid) standing off its assumed
+        pose. Legs that the arm cannot follow are left out (the next leg starts where the last ended); the
+        start is always the end."""
+        config, kin = self._config, self._kin
+        slow, fast, rotation = config.approach_speed_m_s, config.transit_speed_m_s, config.rotation_speed_rad_s
+        back = memory.path_back[: memory.path_back_guarded].copy()
+        back[0] = arm_q
+        legs = [(back, slow)]
+        q_out = back[-1]
+        X_out = kin.hand_pose(q_out)
+        X_start = kin.hand_pose(kin.q_start)
+        z_up = max(X_out[2, 3] + RETREAT_RISE_M, X_start[2, 3] + RETREAT_OVER_START_M)
+        rise = self._straight_up(X_out, q_out, [X_out[2, 3] + RETREAT_RISE_M, z_up])
+        if rise is not None:
+            X_rise = np.stack([kin.hand_pose(q) for q in rise])
+            k = transit_end_index(X_rise, poses.transform(X_out[:3, :3], X_out[:3, 3] + [0.0, 0.0, RETREAT_RISE_M]))
+            legs += [(rise[: k + 1], slow), (rise[k:], fast)]
+            q_out = rise[-1]
+        onto_start = self._straight_up(X_start, kin.q_start, [X_start[2, 3] + RETREAT_OVER_START_M])
+        q_over = kin.q_start if onto_start is None else onto_start[-1]
+        scene = TransitScene(memory.request.X_WO, np.array([memory.hand_cmd[0], 0.0, 0.0, 0.0]))
+        try:
+            over = kin.transit_path(q_out, q_over, scene)
+        except self._unreachable:
+            over = np.stack([q_out, q_over])
+        if np.max(np.abs(over[-1] - q_over)) > 1e-9:   # the planner ended at another solution for that pose
+            over = np.concatenate([over, [q_over]])
+        legs.append((over, fast))
+        if onto_start is not None:
+            legs.append((onto_start[::-1], fast))
+        q_all, t_all = [legs[0][0][:1]], [np.zeros(1)]
+        t_end = 0.0
+        for q_leg, speed in legs:
+            X_leg = np.stack([kin.hand_pose(q) for q in q_leg])
+            times = time_path(q_leg, X_leg, speed, rotation, kin.v_max)
+            q_all.append(q_leg[1:])
+            t_all.append(t_end + times[1:])
+            t_end += times[-1]
+        return np.concatenate(q_all), np.concatenate(t_all)
+
+    def _straight_up(self, X_WH: np.ndarray, q_from: np.ndarray, heights: list[float]) -> np.ndarray | None:
+        """The dense joint path raising the hand from ``X_WH`` (arm at ``q_from``) straight up through the
+        given heights (m, increasing), its orientation held; None if the arm cannot follow it."""
+        waypoints = [X_WH]
+        for z in heights:
+            if z > waypoints[-1][2, 3] + 1e-6:
+                X = waypoints[-1].copy()
+                X[2, 3] = z
+                waypoints.append(X)
+        if len(waypoints) == 1:
+            return None
+        try:
+            path = self._kin.plan(np.stack(waypoints), q_from)
+        except self._unreachable:
+            return None
+        off_line = [np.linalg.norm(self._kin.hand_pose(q)[:2, 3] - X_WH[:2, 3]) for q in path]
+        if max(off_line) > STRAIGHT_UP_TOLERANCE_M:   # IK chose another branch for X_WH: the hand would swing
+            return None
+        return path
 
     def _retreat_path(self, memory: ExecutorMemory, arm_q: np.ndarray) -> np.ndarray:
         """Back out along the path the arm came in on, else a transit to the start kept clear of the
@@ -537,6 +636,10 @@ class ExecutionMachine:
         # The way back out: the executed path reversed, from where the arm stopped to the start.
         executed = np.stack(memory.executed_q) if memory.executed_q else memory.arm_cmd[None]
         memory.path_back = np.concatenate([memory.arm_cmd[None], executed[::-1], self._kin.q_start[None]])
+        memory.path_back_guarded = 0
+        if memory.arm_X_WH:   # where the guarded segment began: the executed sample nearest the first waypoint
+            first = transit_end_index(memory.arm_X_WH, memory.request.wrt.instantiate(memory.request.X_WO)[0])
+            memory.path_back_guarded = 1 + len(executed) - first
         active, by_contact, contacts = [], [], []
         for finger in FINGER_ASPECTS:
             felt = tactile.finger_contacts(finger)
