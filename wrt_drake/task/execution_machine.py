@@ -120,6 +120,10 @@ speed."""
 RETREAT_OVER_START_M = 0.10
 """... and comes back to the start configuration straight down from this far above its hand pose (m)."""
 
+RETREAT_RISE_TRIES = 5
+"""Heights tried for the top of the retreat's rise, evenly from the highest down to :data:`RETREAT_RISE_M` (the
+WAM beside the drill reached only 0.33 m of a rise to 0.50 m)."""
+
 STRAIGHT_UP_TOLERANCE_M = 0.005
 """Farthest (m, horizontally) a sample of a straight-up path may put the hand from its vertical line."""
 
@@ -436,7 +440,8 @@ class ExecutionMachine:
            the WRT's first waypoint, at ``approach_speed_m_s`` (the corridor the hand swept at that speed
            without touching anything but what stopped it);
         2. *up*: straight up, the first :data:`RETREAT_RISE_M` at ``approach_speed_m_s``, then at
-           ``transit_speed_m_s`` to ``z_up = max(z_out + RETREAT_RISE_M, z_start + RETREAT_OVER_START_M)``;
+           ``transit_speed_m_s`` to ``z_up = max(z_out + RETREAT_RISE_M, z_start + RETREAT_OVER_START_M)``, or
+           as high below it as the arm can follow (:data:`RETREAT_RISE_TRIES`);
         3. *over*: the planner's transit (kept clear of the object at the request's assumed pose, the fingers
            open) to the configuration :data:`RETREAT_OVER_START_M` straight above the start;
         4. *down*: straight down onto the start configuration (the rise from it, reversed), both at
@@ -457,7 +462,11 @@ class ExecutionMachine:
         X_out = kin.hand_pose(q_out)
         X_start = kin.hand_pose(kin.q_start)
         z_up = max(X_out[2, 3] + RETREAT_RISE_M, X_start[2, 3] + RETREAT_OVER_START_M)
-        rise = self._straight_up(X_out, q_out, [X_out[2, 3] + RETREAT_RISE_M, z_up])
+        rise = None
+        for top in np.linspace(z_up, X_out[2, 3] + RETREAT_RISE_M, RETREAT_RISE_TRIES):  # as high as the arm can
+            rise = self._straight_up(X_out, q_out, [X_out[2, 3] + RETREAT_RISE_M, top])
+            if rise is not None:
+                break
         if rise is not None:
             X_rise = np.stack([kin.hand_pose(q) for q in rise])
             k = transit_end_index(X_rise, poses.transform(X_out[:3, :3], X_out[:3, 3] + [0.0, 0.0, RETREAT_RISE_M]))
