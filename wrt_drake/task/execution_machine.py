@@ -424,17 +424,15 @@ class ExecutionMachine:
             self._begin_preshape(memory, t)
 
     def _timed_retreat(self, memory: ExecutorMemory, arm_q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The timed way back to the start: for an arm whose planner checks collisions (the WAM), back out the
-        way the guarded move came in (:meth:`_guarded_retreat`); else :meth:`_retreat_path` at
-        ``transit_speed_m_s``."""
-        if (getattr(self._kin, "transit_planner", None) is not None and memory.path_back is not None
-                and memory.path_back_guarded > 0
-                and np.max(np.abs(memory.path_back[0] - arm_q)) < PATH_BACK_MATCH_RAD):
+        """The timed way back to the start: for an arm whose planner checks collisions (the WAM),
+        :meth:`_guarded_retreat`; else :meth:`_retreat_path` at ``transit_speed_m_s``."""
+        if getattr(self._kin, "transit_planner", None) is not None:
             return self._guarded_retreat(memory, arm_q)
         return self._timed(self._retreat_path(memory, arm_q), self._config.transit_speed_m_s)
 
     def _guarded_retreat(self, memory: ExecutorMemory, arm_q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The WAM's way back to the start after a WRT, timed, in four legs:
+        """The WAM's way back to the start after a WRT, timed, in four legs (the first two only when the arm is
+        where the last guarded move left it; after a re-orientation's withdraw it starts with the third):
 
         1. *back*: the executed guarded segment reversed, from where the arm stopped out to the sample nearest
            the WRT's first waypoint, at ``approach_speed_m_s`` (the corridor the hand swept at that speed
@@ -451,22 +449,26 @@ class ExecutionMachine:
         open fingers through the object: its PD lags a fast command by up to 0.2 rad (10 cm at the hand), so
         the reversed path it tracked cut inside the one it came in on, and the open fingers of a hand at the
         start's height reach down to the top of a tall object (the pitcher's lid) standing off its assumed
-        pose. Legs that the arm cannot follow are left out (the next leg starts where the last ended); the
-        start is always the end."""
+        pose; after the pitcher's re-orientation, the transit from 0.58 m above its lid straight to the start
+        dragged a fingertip across the lid. Legs that the arm cannot follow are left out (the next leg starts
+        where the last ended); the start is always the end."""
         config, kin = self._config, self._kin
         slow, fast, rotation = config.approach_speed_m_s, config.transit_speed_m_s, config.rotation_speed_rad_s
-        back = memory.path_back[: memory.path_back_guarded].copy()
-        back[0] = arm_q
-        legs = [(back, slow)]
-        q_out = back[-1]
-        X_out = kin.hand_pose(q_out)
         X_start = kin.hand_pose(kin.q_start)
-        z_up = max(X_out[2, 3] + RETREAT_RISE_M, X_start[2, 3] + RETREAT_OVER_START_M)
-        rise = None
-        for top in np.linspace(z_up, X_out[2, 3] + RETREAT_RISE_M, RETREAT_RISE_TRIES):  # as high as the arm can
-            rise = self._straight_up(X_out, q_out, [X_out[2, 3] + RETREAT_RISE_M, top])
-            if rise is not None:
-                break
+        legs = [(np.asarray(arm_q, dtype=float)[None], slow)]
+        q_out, rise = legs[0][0][0], None
+        if (memory.path_back is not None and memory.path_back_guarded > 0
+                and np.max(np.abs(memory.path_back[0] - arm_q)) < PATH_BACK_MATCH_RAD):
+            back = memory.path_back[: memory.path_back_guarded].copy()
+            back[0] = arm_q
+            legs = [(back, slow)]
+            q_out = back[-1]
+            X_out = kin.hand_pose(q_out)
+            z_up = max(X_out[2, 3] + RETREAT_RISE_M, X_start[2, 3] + RETREAT_OVER_START_M)
+            for top in np.linspace(z_up, X_out[2, 3] + RETREAT_RISE_M, RETREAT_RISE_TRIES):  # as high as it can
+                rise = self._straight_up(X_out, q_out, [X_out[2, 3] + RETREAT_RISE_M, top])
+                if rise is not None:
+                    break
         if rise is not None:
             X_rise = np.stack([kin.hand_pose(q) for q in rise])
             k = transit_end_index(X_rise, poses.transform(X_out[:3, :3], X_out[:3, 3] + [0.0, 0.0, RETREAT_RISE_M]))
