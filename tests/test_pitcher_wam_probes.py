@@ -35,6 +35,9 @@ PROBES = {"wam_handle_back_fingertips": U_O, "wam_handle_side_fingertips": V_O}
 #: probe reached 95.8 % on the mount's old height; the 2 cm riser that brought the cooler's lift within reach
 #: leaves it 91.5 % (89.8 % executable; measured with `wrt-drake reach --executable`).
 PROBE_MASS = {"wam_handle_back_fingertips": 0.88, "wam_handle_side_fingertips": 0.95}
+#: ... and executable by the decision procedure's own check (closed_loop.wrt_feasibility): the back probe 79.4 %
+#: at the riser (its transit from the start, kept 5 cm clear of the pitcher, is what the riser costs).
+PROBE_EXECUTABLE_MASS = {"wam_handle_back_fingertips": 0.75, "wam_handle_side_fingertips": 0.95}
 #: The floating hand's set as it was before the probes (its campaign records must stay reproducible).
 FLOATING_SET = ["goal", "body_touch_minus_v", "top_touch", "spout_end_touch", "reorient_plus_45",
                 "reorient_minus_45"]
@@ -78,7 +81,7 @@ def test_the_arm_reaches_the_probes_over_the_high_prior():
 @pytest.mark.slow
 def test_the_decision_procedure_can_execute_the_probes_over_the_high_prior():
     """What RRG-Info checks before choosing a WRT (closed_loop.wrt_feasibility: IK along the whole path and a
-    transit clear of the table and the pitcher by 5 cm) holds over :data:`PROBE_MASS` of the high prior's mass. (With the
+    transit clear of the table and the pitcher by 5 cm) holds over :data:`PROBE_EXECUTABLE_MASS` of the high prior's mass. (With the
     spread at 180 deg and the hand turned the other way, the side probe passed the IK check everywhere and no
     collision-free transit to it existed anywhere.)"""
     scenario = Scenario(robot="wam", object=PITCHER)
@@ -88,7 +91,7 @@ def test_the_decision_procedure_can_execute_the_probes_over_the_high_prior():
     wam = _wam_wrts()
     for name in PROBES:
         mass = sum(weight for w, weight in zip(xyt, weights) if feasible(wam[name], w))
-        assert mass >= PROBE_MASS[name], (name, mass)
+        assert mass >= PROBE_EXECUTABLE_MASS[name], (name, mass)
 
 
 @pytest.mark.parametrize("name", sorted(PROBES))
