@@ -7,11 +7,9 @@ import numpy as np
 import pytest
 import yaml
 
-from wrt_drake import poses
 from wrt_drake.objects.spec import ObjectSpecError, list_objects, load_object, parse_object
-from wrt_drake.scenario import scenario_from_dict
-from wrt_drake.systems.station_runner import StationRunner
 from wrt_drake.task.object_goal import goal_wrt
+from wam_goal_grasp import run_wam_goal_grasp
 
 #: The objects whose goal grasp has a WAM-only approach (models/objects/*.yaml ``wam_approach``).
 WAM_APPROACH = ("can", "cup", "tea_box")
@@ -77,13 +75,7 @@ def test_a_wam_approach_is_checked_like_the_approach(tmp_path):
     ((0.0, 0.0, 0.0), (0.008, 0.0, 0.0)),          # the object 8 mm nearer the robot than assumed (a steep
 ], ids=["at-true-pose", "small-offset", "nearer"])  # stand-off's palm came down on its top edge there)
 def test_the_wams_goal_grasp_from_its_own_approach_holds_through_the_lift(name, true_pose, assumed_offset):
-    x, y, theta_deg = true_pose
-    scenario = scenario_from_dict({"robot": "wam", "object": name,
-                                   "true_pose": {"x_m": x, "y_m": y, "theta_deg": theta_deg}})
-    runner = StationRunner(scenario)
-    dx, dy, dtheta_deg = assumed_offset
-    X_WO_assumed = poses.planar_pose_matrix(x + dx, y + dy, np.deg2rad(theta_deg + dtheta_deg))
-    run = runner.execute(runner.station.goal_wrt(), X_WO_assumed, lift=True)
+    scenario, runner, run = run_wam_goal_grasp(name, true_pose, assumed_offset)
 
     assert run.status == "done", run.message
     assert run.in_goal_region, run.grasp_error

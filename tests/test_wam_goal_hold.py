@@ -14,13 +14,12 @@ and instantiated a few millimetres and degrees off it (inside the calibrated off
 import numpy as np
 import pytest
 
-from wrt_drake import poses
 from wrt_drake.robot import barrett, hand_layout
 from wrt_drake.scenario import scenario_from_dict
 from wrt_drake.systems.kinematics import GantryKinematics
 from wrt_drake.systems.station import build_station
-from wrt_drake.systems.station_runner import StationRunner
 from wrt_drake.task.object_goal import goal_wrt
+from wam_goal_grasp import run_wam_goal_grasp
 
 #: The WAM's hand ends the approach up to ~2 mm past the commanded pose along it; the fingertips' sweep must
 #: clear the lid by at least this much on the WAM.
@@ -66,13 +65,7 @@ def test_the_wams_cooler_grasp_closes_clear_of_the_lid_where_the_floating_hands_
     ((0.0, 0.0, 30.0), (0.005, -0.003, -3.0)),    # ... instantiated 5 mm, 3 mm and 3 deg off it
 ], ids=["at-true-pose", "small-offset"])
 def test_the_wams_cooler_goal_grasp_holds_the_cooler_through_the_lift(true_pose, assumed_offset):
-    x, y, theta_deg = true_pose
-    scenario = scenario_from_dict({"robot": "wam", "object": "cooler",
-                                   "true_pose": {"x_m": x, "y_m": y, "theta_deg": theta_deg}})
-    runner = StationRunner(scenario)
-    dx, dy, dtheta_deg = assumed_offset
-    X_WO_assumed = poses.planar_pose_matrix(x + dx, y + dy, np.deg2rad(theta_deg + dtheta_deg))
-    run = runner.execute(runner.station.goal_wrt(), X_WO_assumed, lift=True)
+    scenario, runner, run = run_wam_goal_grasp("cooler", true_pose, assumed_offset)
 
     assert run.status == "done", run.message
     assert run.in_goal_region, run.grasp_error
