@@ -13,7 +13,7 @@ WAM finds WRTs out of reach) to the episodes. The WAM's IK cache
 first episode of a campaign's worker would be.
 
 ``--baseline`` runs every trial with the baseline's motions (``execution.motion_profile: baseline``, as the committed
-campaign records ran) and with the default fast ones (full speed where the belief says nothing can be touched) in
+campaign records ran) and with the fast ones (full speed where the belief says nothing can be touched) in
 one process, prints both and the baseline/fast ratio of the wall time per executed action (per robot), and the
 split of both (as ``--split``).
 
@@ -62,13 +62,13 @@ WARM_UP = ("power_drill", "high", "open-loop", 1, 2)
 
 
 def trial(obj: str, uncertainty: str, strategy: str, seed: int, pose_seed: int, robot: str = "floating",
-          motion_profile: str = FAST_MOTION) -> Trial:
+          motion_profile: str = BASELINE_MOTION) -> Trial:
     return Trial(object=obj, uncertainty=uncertainty, strategy=strategy, target_success=0.9, robot=robot,
                  index=0, seed=seed, pose_seed=pose_seed, motion_profile=motion_profile)
 
 
 def run(spec: tuple, robot: str, wam_base: tuple[float, float, float] | None = None,
-        motion_profile: str = FAST_MOTION) -> dict:
+        motion_profile: str = BASELINE_MOTION) -> dict:
     """One trial's record on ``robot`` with ``motion_profile``; on the WAM with an empty IK cache and, if given,
     the base at ``wam_base`` (the trial's true pose is drawn from the belief around the nominal pose, so it does
     not depend on it)."""
@@ -229,7 +229,7 @@ class PhaseClock:
 
 
 def timed_runs(spec: tuple, robot: str, repeats: int, wam_base,
-               motion_profile: str = FAST_MOTION) -> tuple[list[float], dict]:
+               motion_profile: str = BASELINE_MOTION) -> tuple[list[float], dict]:
     times, record = [], None
     for _ in range(repeats):
         start = time.perf_counter()
@@ -240,7 +240,7 @@ def timed_runs(spec: tuple, robot: str, repeats: int, wam_base,
     return times, record
 
 
-def print_split(robot: str, wam_base, episodes: tuple, motion_profile: str = FAST_MOTION):
+def print_split(robot: str, wam_base, episodes: tuple, motion_profile: str = BASELINE_MOTION):
     clock = PhaseClock()
     clock.install()
     try:
