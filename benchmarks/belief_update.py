@@ -71,9 +71,14 @@ def reference_update(belief: Belief, observation, estimator: StateEstimator) -> 
         for points in sweeps:
             if len(points) == 0:
                 continue
-            depth = max(0.0, -float(model.sdf.distance((points - t) @ R_OW.T).min()))
+            points_O = (points - t) @ R_OW.T
+            depth = max(0.0, -float(model.sdf.distance(points_O).min()))
             depth = min(depth, config.depth_cap_sigmas * config.sigma_path)
-            log_l[j] -= 0.5 * (depth / config.sigma_path) ** 2
+            cost = 0.5 * (depth / config.sigma_path) ** 2
+            if model.thin_cores is not None:  # the swept volume inside thin parts' cores, v_C per nat
+                volume = model.thin_cores.contains(points_O).sum() * config.sweep_step_m ** 3
+                cost += volume / config.thin_volume_per_nat_m3
+            log_l[j] -= min(cost, 0.5 * config.depth_cap_sigmas ** 2)
         for patch, contact in unique:  # the patch point of least signed distance stands for the contact
             distance, normal_O = model.sdf.distance_and_normal((patch - t) @ R_OW.T)
             nearest = int(np.argmin(distance))

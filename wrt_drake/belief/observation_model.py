@@ -8,6 +8,20 @@ For one aspect with swept path ``psi`` and contacts ``c``:
   the swept hand into the object at the canonical pose ``w_bar``. The clip at ``d_max = 4 sigma_p`` is ours: a
   likelihood floor (``exp(-8)``) that keeps one surprising sweep from zeroing a pose for good, and lets the
   penetration search stop as soon as a cell is that deep;
+
+  thin parts, our change (``thin_parts = True``, the default): inside a part of half-thickness r no point is
+  deeper than r, so ``d*`` alone lets a path straight through the giant tea cup's 5 mm handle cost at most
+  0.5 nats, and missing the handle said almost nothing about the cup's heading (the paper's own failure
+  case). The path term is therefore
+
+      log P_f(psi, w) = -min( min(d*, d_max)^2 / (2 sigma_p^2) + V_C(psi, w) / v_C,  d_max^2 / (2 sigma_p^2) ),
+
+  ``V_C = s^3 n_C`` the swept volume inside the *cores of the thin parts* (points of the solid that no ball
+  of radius ``r_thin`` = 6 mm inside it covers, deeper than ``d_core`` = 2 mm;
+  :mod:`wrt_drake.geometry.thin_parts`), ``n_C`` the swept samples (one per voxel of side s =
+  ``sweep_step_m``) in them, and ``v_C`` = 64 mm^3 (one 4 mm sample) per nat. A finger crossing the handle
+  puts some 5-8 samples into its core, 5-8 nats; the floor is the same as before. Parts thicker than 12 mm
+  have no core, so on thick objects (the box: one corner node) the term is as before;
 * contacts:    ``P_f(floor(psi), w) * prod_i G(d_l(l_i, f*); 0, sigma_l^2) G(d_n(n_i, f*); 0, sigma_n^2)``, where
   ``floor(psi)`` is the path minus a short final segment, ``f*`` the object face nearest the contact location
   ``l_i``, ``d_l`` the distance from ``l_i`` to it and ``d_n`` the angle between the sensed normal ``n_i`` and
@@ -46,6 +60,7 @@ from wrt_drake.geometry.hand_points import HAND_REACH_M, PAD_SURFACE_SPACING_M, 
 from wrt_drake.geometry.swept_volume import region_swept_points
 from wrt_drake.geometry.penetration import max_penetration, nearest_surface
 from wrt_drake.geometry.sdf import SignedDistanceGrid
+from wrt_drake.geometry.thin_parts import CORE_DEPTH_M, THIN_RADIUS_M, cached_thin_cores, thin_core_samples
 from wrt_drake.task.observation import ARM_ASPECT, Aspect, Contact, Observation
 
 
@@ -71,7 +86,9 @@ class ObservationModelConfig:
     (thin features are never jumped over); ``pad_location``: where a pad contact is measured from,
     ``"surface"`` (its sensing surface, sampled ``pad_spacing_m`` apart) or ``"centre"`` (the paper's: the
     reported pad centre); ``pad_sigma_location``: the pads' ``sigma_l``, by default
-    ``PAD_SIGMA_LOCATION_M[pad_location]`` (4 mm for the surface, the paper's 1 cm for the centre).
+    ``PAD_SIGMA_LOCATION_M[pad_location]`` (4 mm for the surface, the paper's 1 cm for the centre);
+    ``thin_parts``: add the thin-part term (module docstring; False: ``d*`` alone, the paper's), with
+    ``thin_radius_m`` (``r_thin``), ``thin_core_depth_m`` (``d_core``) and ``thin_volume_per_nat_m3`` (``v_C``).
     """
 
     sigma_path: float = 0.005
@@ -85,8 +102,14 @@ class ObservationModelConfig:
     depth_cap_sigmas: float = 4.0
     pad_location: str = "surface"
     pad_spacing_m: float = PAD_SURFACE_SPACING_M
+    thin_parts: bool = True
+    thin_radius_m: float = THIN_RADIUS_M
+    thin_core_depth_m: float = CORE_DEPTH_M
+    thin_volume_per_nat_m3: float = 0.004 ** 3
 
     def __post_init__(self):
+        if not self.thin_volume_per_nat_m3 > 0:
+            raise ValueError(f"thin_volume_per_nat_m3 must be > 0 m^3, got {self.thin_volume_per_nat_m3}")
         if self.pad_location not in PAD_LOCATIONS:
             raise ValueError(f"pad_location {self.pad_location!r}: choose one of {PAD_LOCATIONS}")
         if self.pad_sigma_location is None:
@@ -151,6 +174,8 @@ class ObservationModel:
         self.config = config
         self._radius = float(object_radius)
         self._height = float(object_height)
+        self.thin_cores = (cached_thin_cores(sdf, config.thin_radius_m, config.thin_core_depth_m)
+                           if config.thin_parts else None)
 
     def _near_runs(self, X: np.ndarray, grid: PoseGrid) -> list[slice]:
         """Contiguous runs of path samples whose hand could reach the object at some pose of the grid.
@@ -184,14 +209,23 @@ class ObservationModel:
         return np.concatenate(chunks) if chunks else np.zeros((0, 3))
 
     def path_log_likelihood(self, aspect: Aspect, grid: PoseGrid, active: np.ndarray | None) -> np.ndarray:
-        """``log P_f(psi, w) = -d*(psi, w)^2 / (2 sigma_p^2)`` (with ``floor(psi)`` after a contact)."""
+        """``log P_f(psi, w) = -min(d*^2 / (2 sigma_p^2) + V_C / v_C, d_max^2 / (2 sigma_p^2))`` (with
+        ``floor(psi)`` after a contact; ``V_C`` only with ``thin_parts``, see the module docstring)."""
         c = self.config
         points = self.swept_points(aspect, grid)
         if len(points) == 0:
             return np.zeros(grid.shape)
         cap = c.depth_cap_sigmas * c.sigma_path
         depth = max_penetration(points, grid.xs, grid.ys, grid.thetas, self.sdf, active=active, cap=cap)
-        return -0.5 * (np.minimum(depth, cap) / c.sigma_path) ** 2
+        cost = 0.5 * (np.minimum(depth, cap) / c.sigma_path) ** 2
+        floor = 0.5 * c.depth_cap_sigmas ** 2
+        if self.thin_cores is not None and not self.thin_cores.empty:
+            nats_per_sample = c.sweep_step_m ** 3 / c.thin_volume_per_nat_m3
+            open_cells = cost < floor if active is None else active & (cost < floor)
+            samples = thin_core_samples(points, grid.xs, grid.ys, grid.thetas, self.thin_cores, active=open_cells,
+                                        cap=int(np.ceil(floor / nats_per_sample)))
+            cost = np.minimum(cost + nats_per_sample * samples, floor)
+        return -cost
 
     def contact_patch(self, aspect: Aspect, contact: Contact) -> np.ndarray:
         """The points (K, 3) in W that ``contact`` says the object's surface reaches: a fingertip's estimated
