@@ -344,7 +344,7 @@ def test_figures_plot_the_success_tradeoff_and_timing_tables_of_the_records(tmp_
     run_campaign(campaign, out, executor=LocalPool(2), trial_fn=functools.partial(stand_in_trial, success_rate=0.6))
     made = make_figures(out)
     names = sorted(p.name for p in made["files"])
-    assert names == ["bumps.png", "risk_calibration.png", "selection_time.png", "success_high.png", "success_low.png",
+    assert names == ["bumps.png", "reliability.png", "selection_time.png", "success_high.png", "success_low.png",
                      "tradeoff_box_high.png", "tradeoff_box_low.png", "tradeoff_power_drill_high.png",
                      "tradeoff_power_drill_low.png", "trials.csv.gz"]
     from matplotlib.image import imread
@@ -379,11 +379,15 @@ def test_figures_plot_the_success_tradeoff_and_timing_tables_of_the_records(tmp_
         assert row["episodes"] == len(first) == 2 * 2 * 2 * 6
         assert row["first_median_s"] == pytest.approx(np.median(first))
     assert json.loads((out / "figures" / "summary.json").read_text())["success"] == json.loads(json.dumps(table))
-    # Risk calibration: every executed final grasp of a risk-computing strategy lands in one bin.
-    calibration = made["tables"]["risk_calibration"]
+    # Reliability: every executed final grasp of a risk-computing strategy lands in one bin of 1 - risk.
+    reliability = made["tables"]["reliability"]
     finals = [r for r in raw if r["strategy"] != "open-loop"]
-    assert sum(row["grasps"] for row in calibration) == len(finals)
-    assert sum(row["failures"] for row in calibration) == sum(not r["success"] for r in finals)
+    assert sum(row["grasps"] for row in reliability) == len(finals)
+    assert sum(row["successes"] for row in reliability) == sum(r["success"] for r in finals)
+    for row in reliability:
+        predicted = [1 - r["steps"][-1]["risk"] for r in finals]
+        inside = [q for q in predicted if row["bin_lo"] <= q < row["bin_hi"] or (row["bin_hi"] == 1.0 and q == 1.0)]
+        assert row["grasps"] == len(inside) and row["mean_predicted"] == pytest.approx(np.mean(inside))
 
 
 def test_the_trial_table_holds_each_record_once_in_campaign_order(tmp_path):
@@ -420,25 +424,6 @@ def test_the_trial_table_holds_each_record_once_in_campaign_order(tmp_path):
     # Same records, same bytes (no time stamp in the gzip header), whatever order they come in.
     again = write_trial_table(records, tmp_path / "again.csv.gz")
     assert again.read_bytes() == written.read_bytes() and written.read_bytes()[4:8] == bytes(4)   # MTIME 0
-
-
-def test_the_risk_calibration_bins_final_grasps_by_predicted_risk_and_counts_failures():
-    from wrt_drake.experiments.stats import risk_calibration_table
-
-    def record(risk, success, policy="rrg-info", status="grasped", level="high"):
-        return {"policy": policy, "uncertainty": level, "success": success, "status": status,
-                "steps": [_step_record(0, final=False, risk=0.9), _step_record(1, final=True, risk=risk)]}
-
-    records = ([record(0.02, True)] * 9 + [record(0.03, False)]          # 10 grasps at risk < 0.05, 1 failed
-               + [record(0.6, False)] * 3 + [record(0.7, True)]          # 4 grasps at 0.5-0.75, 3 failed
-               + [record(0.6, True, policy="open-loop"), record(0.02, False, status="object_lost"),
-                  record(0.3, True, level="low")])
-    rows = {(r["uncertainty"], r["risk_lo"]): r for r in risk_calibration_table(records)}
-    assert set(rows) == {("high", 0.0), ("high", 0.5), ("low", 0.2)}     # open-loop and lost left out
-    low, mid = rows[("high", 0.0)], rows[("high", 0.5)]
-    assert (low["grasps"], low["failures"], mid["grasps"], mid["failures"]) == (10, 1, 4, 3)
-    assert low["mean_risk"] == pytest.approx((9 * 0.02 + 0.03) / 10) and mid["failure_rate"] == 0.75
-    assert (low["lower"], low["upper"]) == pytest.approx(_exact_interval(1, 10), abs=1e-9)
 
 
 def test_the_bump_table_counts_probes_that_moved_the_object_and_the_spread_of_the_rest():

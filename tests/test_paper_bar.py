@@ -1,5 +1,6 @@
 """The paper's claims judged on success and trade-off tables (no simulation: tables built from counts)."""
 
+import numpy as np
 import pytest
 
 from wrt_drake.experiments.paper_bar import (SUCCESS_CLAIMS, SuccessClaim, check_success_claims,
@@ -46,26 +47,36 @@ def _tradeoff(strategy, cells):
     return [_row("high", "power_drill", strategy, k, trials=40, actions=a, target=t) for t, k, a in cells]
 
 
-def test_fig6_claims_compare_the_actions_needed_to_succeed_90_percent():
-    d1 = _tradeoff("rrg-info:1", [(0.5, 24, 3.0), (0.9, 37, 7.0)])      # 92.5 % only at the 0.9 target
-    d2 = _tradeoff("rrg-info:2", [(0.5, 30, 2.5), (0.7, 36, 4.0), (0.9, 38, 5.5)])
-    entropy = _tradeoff("rrg-info-entropy:1", [(0.5, 20, 4.0), (0.9, 30, 9.0)])   # never 90 %
-    checks = {c["better"]: c for c in check_tradeoff_claims(d1 + d2 + entropy)}
-    assert checks["rrg-info:2"]["verdict"] == "met"
-    assert checks["rrg-info:2"]["better_cell"]["mean_actions"] == 4.0     # the cheapest cell at >= 90 %
-    assert checks["rrg-info:2"]["worse_cell"]["mean_actions"] == 7.0
-    assert checks["rrg-info:1"]["verdict"] == "met" and checks["rrg-info:1"]["worse_cell"] is None
-    slower = _tradeoff("rrg-info:2", [(0.9, 37, 8.0)])
-    assert check_tradeoff_claims(d1 + slower)[0]["verdict"] == "missed"
-    neither = _tradeoff("rrg-info:1", [(0.9, 20, 7.0)]) + _tradeoff("rrg-info:2", [(0.9, 20, 5.0)])
-    assert check_tradeoff_claims(neither)[0]["verdict"] == "open"
+def _trials(strategy, target, actions, name="power_drill", level="high"):
+    return [{"object": name, "uncertainty": level, "strategy": strategy, "target_success": target, "actions": a,
+             "status": "grasped", "success": True} for a in actions]
+
+
+def test_fig6_claims_are_judged_by_the_permutation_test_on_mean_actions():
+    rng = np.random.default_rng(3)
+    few, many = (lambda: rng.integers(2, 5, 40)), (lambda: rng.integers(5, 9, 40))      # about 3 and 6.5 actions
+    records = (_trials("rrg-info:1", 0.5, many()) + _trials("rrg-info:1", 0.9, many())
+               + _trials("rrg-info:2", 0.5, few()) + _trials("rrg-info:2", 0.9, few())
+               + _trials("rrg-info:3", 0.5, few()) + _trials("rrg-info:3", 0.9, few())
+               + _trials("rrg-info-entropy:1", 0.5, few()) + _trials("rrg-info-entropy:1", 0.9, few())
+               + _trials("rrg-info:2", 0.5, few(), name="box"))           # another object: not looked at
+    checks = {(c["a"], c["b"]): c for c in check_tradeoff_claims(records)}
+    deeper = checks[("rrg-info:2", "rrg-info:1")]
+    assert deeper["verdict"] == "met" and deeper["difference"] < -2.5 and deeper["p_value"] < 0.001
+    assert (deeper["n_a"], deeper["n_b"], deeper["targets"]) == (80, 80, [0.5, 0.9])
+    assert checks[("rrg-info:3", "rrg-info:2")]["verdict"] == "met"          # no fewer: same distribution
+    assert checks[("rrg-info:3", "rrg-info:2")]["p_value"] > 0.05
+    assert checks[("rrg-info:1", "rrg-info-entropy:1")]["verdict"] == "missed"  # entropy leaves needed fewer
+    # a claim whose strategies share no target is left out
+    assert check_tradeoff_claims(_trials("rrg-info:1", 0.5, [3]) + _trials("rrg-info:2", 0.9, [3])) == []
 
 
 def test_the_markdown_summary_lists_tables_claims_and_the_drills_tradeoff():
     success = [_row("low", "can", "rrg-info:2", 100), _row("low", "cup", "rrg-info:2", 80)]
     tradeoff = _tradeoff("rrg-info:1", [(0.5, 24, 3.0), (0.9, 37, 7.0)]) + \
         _tradeoff("rrg-info:2", [(0.5, 30, 2.5), (0.9, 38, 4.0)])
-    text = summary_markdown({"interval": "90% two-sided Clopper-Pearson", "success": success,
+    tests = check_tradeoff_claims(_trials("rrg-info:1", 0.5, [6, 7, 8] * 10) + _trials("rrg-info:2", 0.5, [2, 3] * 10))
+    text = summary_markdown({"interval": "90% two-sided Clopper-Pearson", "success": success, "fig6_tests": tests,
                              "tradeoff": {"power_drill/high": tradeoff, "can/low": tradeoff[:1]},
                              "code": [{"version": "0.1.0", "commit": "abc", "records": 150},
                                       {"version": None, "commit": None, "records": 50}]})
@@ -74,5 +85,7 @@ def test_the_markdown_summary_lists_tables_claims_and_the_drills_tradeoff():
     assert f"| cup | 80 % [{100 * lower:.0f}, {100 * upper:.0f}], 5.0, n=100 |" in text
     assert "| **all** | 180/200 (90.0 %) |" in text
     assert f"- cup: missed, 80.0 % [{100 * lower:.0f}, {100 * upper:.0f}] of 100, 17.0 points from the bar" in text
-    assert "searching deeper" in text and "**met**" in text
+    assert "searching deeper" in text
+    assert (f"| rrg-info:2 | rrg-info:1 | 50 % | 20 / 30 | {2.5 - 7.0:+.2f} | {tests[0]['p_value']:.4f} | **met** |"
+            in text)
     assert "can/low" not in text        # one target: no trade-off to show

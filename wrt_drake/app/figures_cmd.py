@@ -10,14 +10,18 @@ Draw the charts of a campaign from DIR/results.jsonl into DIR/figures (or --into
   success_<level>.png          Fig. 4 (low) / Fig. 5 (high): success rate per object and strategy
   tradeoff_<object>_<level>.png  Fig. 6: average number of actions against actual success per target
   selection_time.png           time to choose the first action against search depth
-  risk_calibration.png         observed failure rate of the final grasps against their predicted risk
+  reliability.png              reliability diagram: measured against predicted success (1 - risk) of the
+                               final grasps per bin, 90% intervals and n, a panel per robot
   bumps.png                    how often probes moved each object, against the transition model
   summary.json                 the tables plotted
   summary.md                   the tables in Markdown, and the paper's claims judged on them (met: on the
                                claimed side of the bar; short: not, but the 90% interval reaches it;
-                               missed: the whole interval is on the wrong side)
+                               missed: the whole interval is on the wrong side); the calibration table
+                               (every bin with >= 50 grasps within 5 points?), the episodes ending at the
+                               action cap, and Fig. 6's claims by a permutation test on mean actions
 Success rates carry two-sided 90% Clopper-Pearson (exact binomial) confidence intervals. The figures can be
-drawn at any time, also while the campaign is still running."""
+drawn at any time, also while the campaign is still running. A folder with no results.jsonl but a
+trials.csv.gz (a committed campaign) is drawn from that table: all but selection_time.png and bumps.png."""
 
 EPILOG = """\
 examples:
@@ -36,6 +40,7 @@ def add_parser(commands) -> argparse.ArgumentParser:
 
 def draw_and_report(out_dir, into=None, out=None) -> dict:
     """Draw the figures and print the success table and the files written."""
+    from wrt_drake.experiments.calibration import calibration_verdict
     from wrt_drake.experiments.figures import make_figures
     from wrt_drake.experiments.paper_bar import check_success_claims
 
@@ -59,6 +64,13 @@ def draw_and_report(out_dir, into=None, out=None) -> dict:
         print(f"  paper: {claim.level} {claim.strategy} {'>=' if claim.above else '<='} {100 * claim.bar:.0f}%: "
               f"{counts['met']} of {len(check['objects'])} objects met" + (f"; not: {', '.join(off)}" if off else ""),
               file=out)
+    for robot, v in calibration_verdict(tables["reliability"]).items():
+        worst = "" if v["max_difference"] is None else f", largest difference {100 * v['max_difference']:.1f} points"
+        print(f"  calibration ({robot}, {v['grasps']} final grasps): {v['passed']} of {v['judged']} bins with "
+              f">= 50 grasps within 5 points{worst}", file=out)
+    for check in tables["fig6_tests"]:
+        print(f"  Fig. 6: {check['a']} against {check['b']}: {check['difference']:+.2f} actions, "
+              f"p = {check['p_value']:.4f}: {check['verdict']}", file=out)
     for path in made["files"]:
         print(f"wrote {path}", file=out)
     return made
@@ -67,7 +79,7 @@ def draw_and_report(out_dir, into=None, out=None) -> dict:
 def main(args) -> int:
     try:
         draw_and_report(args.dir, args.into)
-    except FileNotFoundError as error:
+    except (FileNotFoundError, ValueError) as error:
         print(f"wrt-drake figures: error: {error}", file=sys.stderr)
         return 2
     return 0

@@ -5,14 +5,22 @@
 - ``tradeoff_<object>_<level>.png`` (Fig. 6): average number of actions against actual success, one line
   per strategy through its target successes;
 - ``selection_time.png``: time to choose the first action against search depth (log scale);
-- ``risk_calibration.png``: observed failure rate of the final grasps against their predicted risk;
+- ``reliability.png``: the reliability diagram of the final grasps, measured success against predicted success
+  (``1 - final risk``) per bin, with 90 % Clopper-Pearson intervals, n, the diagonal and the +-5-point band of
+  issue 16's goal, a panel per robot (:mod:`wrt_drake.experiments.calibration`);
 - ``bumps.png``: how often and how far the probes really moved each object, against the transition
   model's ``p_bump`` and ``sigma_stay`` (from the true poses every step records);
 - ``summary.json``: the tables plotted (see :mod:`wrt_drake.experiments.stats`), with the interval method;
 - ``summary.md``: the same tables in Markdown, with the paper's claims judged on them
-  (:mod:`wrt_drake.experiments.paper_bar`);
+  (:mod:`wrt_drake.experiments.paper_bar`), the calibration table and the cap report;
 - ``trials.csv.gz``: one row per trial (identity, seeds, true pose, WRT and risk per step, outcome, wall
   time, commit; :mod:`wrt_drake.experiments.trial_table`), small enough to commit beside the figures.
+
+A folder without ``results.jsonl`` but with ``trials.csv.gz`` (a committed campaign) is drawn from the trial
+table (:mod:`wrt_drake.experiments.table_records`): everything but ``selection_time.png`` and ``bumps.png``,
+which need the steps; their tables (and the code table, which the trial table holds without versions) are
+kept from the ``summary.json`` already in the figures folder, if there is one, and the trial table is not
+rewritten.
 """
 
 from __future__ import annotations
@@ -27,9 +35,11 @@ from wrt_drake.experiments.paper_bar import summary_markdown
 from wrt_drake.experiments.results import read_results, results_path
 from wrt_drake.experiments.trial_table import write_trial_table
 from wrt_drake.belief.transition import POSE_METRIC_M_PER_RAD, BumpModel
-from wrt_drake.experiments.stats import (CONFIDENCE, INTERVAL_METHOD, bump_table, risk_calibration_table,
-                                         selection_time_table, strategy_sort_key, success_table, tradeoff_cells,
-                                         tradeoff_table)
+from wrt_drake.experiments.calibration import MIN_GRASPS, TOLERANCE, cap_table, reliability_table
+from wrt_drake.experiments.paper_bar import FIG6_CELL, check_tradeoff_claims
+from wrt_drake.experiments.stats import (CONFIDENCE, INTERVAL_METHOD, bump_table, selection_time_table,
+                                         strategy_sort_key, success_table, tradeoff_cells, tradeoff_table)
+from wrt_drake.experiments.table_records import TABLE_NAME, records_from_table
 
 _LEVEL_TEXT = {"low": "low uncertainty (1 cm, 1 cm, 3 deg)", "high": "high uncertainty (5 cm, 5 cm, 30 deg)",
                "none": "known pose"}
@@ -145,35 +155,44 @@ def selection_time_chart(rows: list[dict], path: Path) -> Path:
     return path
 
 
-def risk_calibration_chart(rows: list[dict], path: Path) -> Path:
-    """Observed failure rate of the final grasps against their predicted risk (per risk bin, 90 % intervals),
-    a series per uncertainty level, and the diagonal a calibrated risk would follow."""
-    fig = _figure(6.0, 4.6)
-    ax = fig.add_subplot()
-    levels = list(dict.fromkeys(r["uncertainty"] for r in rows))
-    colours = _colours(levels)
-    ax.plot([0, 1], [0, 1], color="0.6", linestyle="--", linewidth=1, label="calibrated")
-    for level in levels:
-        points = [r for r in rows if r["uncertainty"] == level]
-        x = np.array([p["mean_risk"] for p in points])
-        y = np.array([p["failure_rate"] for p in points])
-        err = [y - np.array([p["lower"] for p in points]), np.array([p["upper"] for p in points]) - y]
-        ax.errorbar(x, y, yerr=err, marker="o", capsize=3, color=colours[level], label=f"{level} uncertainty")
-        for p in points:
-            ax.annotate(f"n={p['grasps']}", (p["mean_risk"], p["failure_rate"]), textcoords="offset points",
-                        xytext=(5, 4), fontsize=7)
-    ax.set_xlim(0, 1)
-    ax.set_ylim(0, 1)
-    ax.set_xlabel("predicted risk of the final grasp (bin mean)")
-    ax.set_ylabel("observed failure rate")
-    ax.set_title("Is the risk a probability? Final grasps of RRG-Goal and RRG-Info")
-    ax.grid(alpha=0.3)
-    if levels:
-        ax.legend(fontsize=8)
-    else:
-        ax.text(0.5, 0.5, "no final grasp with a risk recorded", transform=ax.transAxes, ha="center")
-    fig.supxlabel(f"Points: risk bins; error {_INTERVAL_TEXT}.\nBelow the diagonal: the risk overstates the "
-                  "failures (conservative).", fontsize=7)
+def reliability_chart(rows: list[dict], path: Path) -> Path:
+    """The reliability diagram: per bin of predicted success, the measured success of the final grasps (90 %
+    Clopper-Pearson bars) at the bin's mean predicted success, labelled with n; the diagonal a calibrated
+    risk follows and the band of issue 16's goal about it; one panel per robot."""
+    robots = list(dict.fromkeys(r["robot"] for r in rows)) or ["(none)"]
+    fig = _figure(5.2 * len(robots) + 0.8, 5.0)
+    axes = fig.subplots(1, len(robots), squeeze=False)[0]
+    for ax, robot in zip(axes, robots):
+        points = [r for r in rows if r["robot"] == robot]
+        ax.fill_between([0, 1], [-TOLERANCE, 1 - TOLERANCE], [TOLERANCE, 1 + TOLERANCE], color="0.85",
+                        label=f"within {100 * TOLERANCE:.0f} points")
+        ax.plot([0, 1], [0, 1], color="0.4", linestyle="--", linewidth=1, label="calibrated")
+        for judged, colour, label in ((True, "tab:blue", f"bin with n >= {MIN_GRASPS}"),
+                                      (False, "tab:gray", f"bin with n < {MIN_GRASPS}")):
+            chosen = [p for p in points if p["judged"] == judged]
+            if not chosen:
+                continue
+            x = np.array([p["mean_predicted"] for p in chosen])
+            y = np.array([p["measured"] for p in chosen])
+            err = [y - np.array([p["lower"] for p in chosen]), np.array([p["upper"] for p in chosen]) - y]
+            ax.errorbar(x, y, yerr=err, marker="o", linestyle="none", capsize=3, color=colour, label=label)
+            for p in chosen:
+                ax.annotate(f"n={p['grasps']}", (p["mean_predicted"], p["measured"]), textcoords="offset points",
+                            xytext=(5, -10), fontsize=7)
+        ax.set_xlim(0, 1)
+        ax.set_ylim(0, 1.02)
+        ax.set_aspect("equal")
+        ax.set_xlabel("predicted success of the final grasp, 1 - risk (bin mean)")
+        ax.set_ylabel("measured success")
+        ax.set_title(f"{robot}: {sum(p['grasps'] for p in points)} final grasps", fontsize=9)
+        ax.grid(alpha=0.3)
+        if points:
+            ax.legend(fontsize=7, loc="upper left")
+        else:
+            ax.text(0.5, 0.5, "no final grasp with a risk recorded", transform=ax.transAxes, ha="center")
+    fig.suptitle("Reliability of the risk: final grasps of RRG-Goal and RRG-Info", fontsize=10)
+    fig.supxlabel(f"Bins of 0.1 in predicted success; error {_INTERVAL_TEXT}.\nAbove the diagonal: the risk "
+                  "overstates the failures (pessimistic).", fontsize=7)
     fig.savefig(path)
     return path
 
@@ -229,14 +248,32 @@ def code_table(records) -> list[dict]:
     return [{"version": v, "commit": c, "records": n} for (v, c), n in counts.items()]
 
 
-def make_figures(out_dir, figures_dir=None, log=None) -> dict:
-    """Draw every figure the records of ``out_dir/results.jsonl`` allow into ``figures_dir`` (default
-    ``out_dir/figures``). Returns ``{"files": [paths], "tables": {...}, "problems": [...]}``."""
-    out_dir = Path(out_dir)
+def _read_records(out_dir: Path):
+    """(records, problems, from_table): the records of ``out_dir/results.jsonl``, else of its trial table."""
     read = read_results(results_path(out_dir))
-    if not read.records:
-        raise FileNotFoundError(f"{results_path(out_dir)}: no trial records to draw")
-    records = read.records
+    if read.records:
+        return read.records, read.problems(), False
+    table = out_dir / TABLE_NAME
+    if table.is_file():
+        return records_from_table(table), [], True
+    raise FileNotFoundError(f"{results_path(out_dir)}: no trial records to draw (and no {TABLE_NAME} beside it)")
+
+
+def _kept_tables(folder: Path) -> dict:
+    """The tables a trial table cannot give, from the folder's existing ``summary.json`` (empty if none)."""
+    try:
+        old = json.loads((folder / "summary.json").read_text())
+    except (OSError, ValueError):
+        return {}
+    return {key: old[key] for key in ("selection_time", "bumps", "code") if key in old}
+
+
+def make_figures(out_dir, figures_dir=None, log=None) -> dict:
+    """Draw every figure the records of ``out_dir/results.jsonl`` (or its ``trials.csv.gz``, module docstring)
+    allow into ``figures_dir`` (default ``out_dir/figures``). Returns ``{"files": [paths], "tables": {...},
+    "problems": [...], "folder": folder, "from_table": bool}``."""
+    out_dir = Path(out_dir)
+    records, problems, from_table = _read_records(out_dir)
     folder = Path(figures_dir) if figures_dir is not None else out_dir / "figures"
     folder.mkdir(parents=True, exist_ok=True)
     files = []
@@ -250,16 +287,23 @@ def make_figures(out_dir, figures_dir=None, log=None) -> dict:
         if rows:
             tradeoffs[f"{object_name}/{level}"] = rows
             files.append(tradeoff_chart(rows, object_name, level, folder / f"tradeoff_{object_name}_{level}.png"))
-    timing = selection_time_table(records)
-    files.append(selection_time_chart(timing, folder / "selection_time.png"))
-    calibration = risk_calibration_table(records)
-    files.append(risk_calibration_chart(calibration, folder / "risk_calibration.png"))
-    bumps = bump_table(records)
-    files.append(bump_chart(bumps, folder / "bumps.png"))
+    fig6_object, fig6_level = FIG6_CELL.split("/")
+    fig6_tests = check_tradeoff_claims(records, fig6_object, fig6_level)
+    reliability = reliability_table(records)
+    files.append(reliability_chart(reliability, folder / "reliability.png"))
     tables = {"interval": f"{int(CONFIDENCE * 100)}% two-sided {INTERVAL_METHOD}", "success": success,
-              "tradeoff": tradeoffs, "selection_time": timing, "risk_calibration": calibration,
-              "bumps": bumps, "code": code_table(records)}
+              "tradeoff": tradeoffs, "reliability": reliability, "cap": cap_table(records),
+              "fig6_tests": fig6_tests}
+    if from_table:
+        tables |= {"selection_time": [], "bumps": [], "code": code_table(records)} | _kept_tables(folder)
+    else:
+        timing = selection_time_table(records)
+        files.append(selection_time_chart(timing, folder / "selection_time.png"))
+        bumps = bump_table(records)
+        files.append(bump_chart(bumps, folder / "bumps.png"))
+        tables |= {"selection_time": timing, "bumps": bumps, "code": code_table(records)}
     atomic_write_text(folder / "summary.json", json.dumps(tables, indent=2, allow_nan=True) + "\n")
     atomic_write_text(folder / "summary.md", summary_markdown(tables))
-    files.append(write_trial_table(records, folder / "trials.csv.gz"))
-    return {"files": files, "tables": tables, "problems": read.problems(), "folder": folder}
+    if not from_table:
+        files.append(write_trial_table(records, folder / "trials.csv.gz"))
+    return {"files": files, "tables": tables, "problems": problems, "folder": folder, "from_table": from_table}

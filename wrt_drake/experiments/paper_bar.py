@@ -12,14 +12,23 @@ Clopper-Pearson interval ``[lo, hi]``), for a claim that the rate is at least ``
 and mirrored (``k / n <= bar``, ``lo <= bar``) for a claim that it is at most ``bar``. Words the paper gives
 no number for are read as stated in each claim's ``reading`` (e.g. "seldom succeeds": at most 20 %).
 
-Fig. 6 (the drill at high uncertainty) is judged from the trade-off table, by the number of actions a
-strategy needs to succeed 90 % of the time: the least average number of actions over the target successes
-at which its measured success is at least 90 % (none if it never gets there).
+Fig. 6 (the drill at high uncertainty) is judged on the trials' numbers of actions at equal target success:
+:data:`TRADEOFF_CLAIMS` compares two strategies each by the stratified permutation test of
+:mod:`wrt_drake.experiments.mean_test` (the mean over the targets of the difference of mean actions, its
+two-sided p-value): "A needs fewer actions than B" is met when A's mean is lower with p < 0.05, missed when
+B's is lower with p < 0.05, not shown otherwise; "A needs no fewer" is missed only when A's is lower with
+p < 0.05. (Until issue 16 the claims were judged by one point per curve, the cheapest target reaching 90 %
+success, which 40 trials per cell could not settle.)
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+from wrt_drake.experiments.calibration import (CAP_GOAL_OVERALL, CAP_GOAL_PER_OBJECT, MIN_GRASPS, TOLERANCE,
+                                               calibration_verdict, cap_verdicts)
+from wrt_drake.experiments.mean_test import ALPHA, actions_by_target, fewer_verdict, stratified_permutation_test
+from wrt_drake.planning.procedures import MAX_ACTIONS
 
 VERDICTS = ("met", "short", "missed")
 #: The trade-off the paper's Fig. 6 claims are about: the drill at high uncertainty.
@@ -86,36 +95,49 @@ def check_success_claims(success_rows: list[dict], claims=SUCCESS_CLAIMS) -> lis
     return checks
 
 
-def actions_to_reach(rows: list[dict], strategy: str, success: float = 0.9) -> dict | None:
-    """The cheapest cell of ``strategy`` in a trade-off table whose measured success is at least ``success``:
-    the row with the least ``mean_actions`` among them, or None if no target got there."""
-    reached = [r for r in rows if r["strategy"] == strategy and r["success_rate"] >= success]
-    return min(reached, key=lambda r: r["mean_actions"]) if reached else None
+@dataclass(frozen=True)
+class TradeoffClaim:
+    """The paper claims that ``a`` needs fewer mean actions than ``b`` at equal target success (``fewer``), or
+    no fewer (``fewer=False``)."""
+
+    paper: str
+    a: str
+    b: str
+    fewer: bool = True
 
 
-def check_tradeoff_claims(rows: list[dict]) -> list[dict]:
-    """Fig. 6's claims on one trade-off table (the drill at high uncertainty): depth 2 needs fewer actions
-    than depth 1 to succeed 90 % of the time (the paper: about 4 against 7), and risk leaves do better than
-    entropy leaves (at depth 1: fewer actions to 90 %, or 90 % reached at all). Each check: ``paper``,
-    ``verdict`` (met / missed, or ``open`` when neither strategy reached 90 %), and the cells compared."""
-    strategies = {r["strategy"] for r in rows}
+TRADEOFF_CLAIMS = (
+    TradeoffClaim("searching deeper reduces the number of actions needed to succeed more than 90 % of the time "
+                  "from an average of 7 actions to an average of 4 (depth 2 against depth 1)", "rrg-info:2",
+                  "rrg-info:1"),
+    TradeoffClaim("searching to depth 3 yields no additional benefit (depth 3 against depth 2)", "rrg-info:3",
+                  "rrg-info:2", fewer=False),
+    TradeoffClaim("deeper search needs fewer actions (depth 3 against depth 1)", "rrg-info:3", "rrg-info:1"),
+    TradeoffClaim("risk leaves beat entropy leaves (RRG-Info against RRG-Info-Entropy, depth 1)", "rrg-info:1",
+                  "rrg-info-entropy:1"),
+)
+
+
+def check_tradeoff_claims(records, object_name: str = "power_drill", uncertainty: str = "high",
+                          claims=TRADEOFF_CLAIMS) -> list[dict]:
+    """Fig. 6's claims on the trials of one object and level (module docstring): per claim with trials of
+    both strategies at a common target, ``paper``, ``a``, ``b``, ``fewer``, the test's ``difference`` (mean
+    actions of a minus b, averaged over the common targets), ``p_value``, ``targets``, ``per_target``, and
+    ``verdict``."""
+    mine = [r for r in records if r["object"] == object_name and r["uncertainty"] == uncertainty]
     checks = []
-    for paper, better, worse in (
-            ("searching deeper reduces the number of actions needed to succeed more than 90 % of the time from "
-             "an average of 7 actions to an average of 4", "rrg-info:2", "rrg-info:1"),
-            ("risk leaves beat entropy leaves (RRG-Info against RRG-Info-Entropy, depth 1)", "rrg-info:1",
-             "rrg-info-entropy:1")):
-        if not {better, worse} <= strategies:
+    for claim in claims:
+        a, b = actions_by_target(mine, claim.a), actions_by_target(mine, claim.b)
+        if not set(a) & set(b):
             continue
-        a, b = actions_to_reach(rows, better), actions_to_reach(rows, worse)
-        if a is None and b is None:
-            result = "open"
-        elif a is None:
-            result = "missed"
+        test = stratified_permutation_test(a, b)
+        shown = fewer_verdict(test["difference"], test["p_value"])
+        if claim.fewer:
+            result = shown
         else:
-            result = "met" if b is None or a["mean_actions"] < b["mean_actions"] else "missed"
-        checks.append({"paper": paper, "better": better, "worse": worse, "verdict": result,
-                       "better_cell": a, "worse_cell": b})
+            result = "missed" if shown == "met" else "met"
+        checks.append({"paper": claim.paper, "a": claim.a, "b": claim.b, "fewer": claim.fewer, "verdict": result,
+                       "alpha": ALPHA} | test)
     return checks
 
 
@@ -173,22 +195,86 @@ def claims_markdown(checks: list[dict]) -> list[str]:
     return lines
 
 
-def tradeoff_markdown(name: str, rows: list[dict], claims: bool) -> list[str]:
-    """A Fig. 6 table (strategy, target, success, mean actions) and, if ``claims``, the paper's Fig. 6 claims
-    judged on it."""
+def tradeoff_markdown(name: str, rows: list[dict], checks=()) -> list[str]:
+    """A Fig. 6 table (strategy, target, success, mean actions) and the paper's Fig. 6 claims judged by the
+    permutation test (``checks`` of :func:`check_tradeoff_claims`)."""
     lines = [f"**trade-off, {name}** (per target success: success % [90 % Clopper-Pearson], mean actions, n)",
              "", "| strategy | target | success | mean actions | n |", "|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['strategy']} | {_percent(r['target_success'])} | {_percent(r['success_rate'])} "
                      f"[{100 * r['lower']:.0f}, {100 * r['upper']:.0f}] | {r['mean_actions']:.1f} | {r['trials']} |")
     lines.append("")
-    for check in check_tradeoff_claims(rows) if claims else []:
-        def reach(cell):
-            return "never reached 90 %" if cell is None else (
-                f"{cell['mean_actions']:.1f} actions at target {_percent(cell['target_success'])}")
-        lines.append(f"- \"{check['paper']}\": **{check['verdict']}**; {check['better']}: "
-                     f"{reach(check['better_cell'])}, {check['worse']}: {reach(check['worse_cell'])}.")
+    return lines + fig6_tests_markdown(checks) + [""]
+
+
+def fig6_tests_markdown(checks) -> list[str]:
+    """The paper's Fig. 6 claims judged by the permutation test (``checks`` of :func:`check_tradeoff_claims`)."""
+    if not checks:
+        return []
+    first = checks[0]
+    lines = [f"Fig. 6's claims, by a two-sided permutation test on mean actions at equal target (statistic: the "
+             f"mean over the common targets of the difference of mean actions; {first['permutations']} "
+             f"permutations within each target, seed {first['seed']}; alpha {first['alpha']}):", "",
+             "| claim | A | B | targets | n A / n B | mean actions A - B | p | verdict |",
+             "|---|---|---|---|---|---|---|---|"]
+    for check in checks:
+        targets = ", ".join(_percent(t) for t in check["targets"])
+        relation = "fewer" if check["fewer"] else "no fewer"
+        lines.append(f"| {check['paper']} (A: {relation}) | {check['a']} | {check['b']} | {targets} | "
+                     f"{check['n_a']} / {check['n_b']} | {check['difference']:+.2f} | {check['p_value']:.4f} | "
+                     f"**{check['verdict']}** |")
     return lines + [""]
+
+
+def calibration_markdown(rows: list[dict]) -> list[str]:
+    """The reliability table per robot (:func:`~wrt_drake.experiments.calibration.reliability_table`) and
+    whether each bin passes issue 16's goal."""
+    lines = []
+    for robot, verdict_of in calibration_verdict(rows).items():
+        mine = [r for r in rows if r["robot"] == robot]
+        goal = {True: "**met**", False: "**missed**", None: "not judged (no bin has enough grasps)"}[verdict_of["met"]]
+        worst = verdict_of["max_difference"]
+        lines += [f"**Calibration, {robot}** ({verdict_of['grasps']} final grasps; predicted success = 1 - final "
+                  f"risk; goal: in every bin with >= {MIN_GRASPS} grasps, measured within {100 * TOLERANCE:.0f} "
+                  f"points of predicted): {goal}, {verdict_of['passed']} of {verdict_of['judged']} bins pass"
+                  + (f", largest difference {100 * worst:.1f} points." if worst is not None else "."), "",
+                  "| predicted | n | mean predicted | measured [90 % Clopper-Pearson] | difference | goal |",
+                  "|---|---|---|---|---|---|"]
+        for r in mine:
+            passes = {True: "pass", False: "fail", None: f"n < {MIN_GRASPS}"}[r["passes"]]
+            lines.append(f"| {r['bin_lo']:.1f}-{r['bin_hi']:.1f} | {r['grasps']} | {100 * r['mean_predicted']:.1f} % | "
+                         f"{100 * r['measured']:.1f} % [{100 * r['lower']:.1f}, {100 * r['upper']:.1f}] | "
+                         f"{100 * r['difference']:.1f} | {passes} |")
+        lines.append("")
+    return lines
+
+
+def cap_markdown(rows: list[dict]) -> list[str]:
+    """The cap report (:func:`~wrt_drake.experiments.calibration.cap_table`): per group of (robot, level, target)
+    a table of objects against strategies, the percentage of episodes ending at the cap with the risk still
+    >= delta; and issue 16's goals for RRG-Info."""
+    lines = []
+    keys = ("robot", "uncertainty", "target_success")
+    for group in dict.fromkeys(tuple(r[k] for k in keys) for r in rows):
+        mine = [r for r in rows if tuple(r[k] for k in keys) == group]
+        strategies = list(dict.fromkeys(r["strategy"] for r in mine))
+        robot, level, target = group
+        lines += [f"**Episodes ending at the {MAX_ACTIONS}-action cap with the risk still >= delta**, {robot}, "
+                  f"{level} uncertainty, target {_percent(target)} (at cap / episodes)", "",
+                  "| object | " + " | ".join(strategies) + " |", "|---|" + "---|" * len(strategies)]
+        for name in dict.fromkeys(r["object"] for r in mine):
+            cells = {r["strategy"]: f"{100 * r['fraction']:.0f} % ({r['at_cap']}/{r['episodes']})"
+                     for r in mine if r["object"] == name}
+            label = "**all**" if name == "all" else name
+            lines.append(f"| {label} | " + " | ".join(cells.get(s, "-") for s in strategies) + " |")
+        lines.append("")
+    for v in cap_verdicts(rows):
+        lines.append(f"- {v['robot']}, {v['uncertainty']}, target {_percent(v['target_success'])}, {v['strategy']}: "
+                     f"{100 * v['fraction']:.1f} % of {v['episodes']} at the cap (goal < {_percent(CAP_GOAL_OVERALL)}: "
+                     f"**{'met' if v['overall_met'] else 'missed'}**); worst object {v['worst_object']} "
+                     f"{100 * v['worst_fraction']:.0f} % (goal <= {_percent(CAP_GOAL_PER_OBJECT)}: "
+                     f"**{'met' if v['per_object_met'] else 'missed'}**).")
+    return lines + [""] if lines else []
 
 
 def summary_markdown(tables: dict) -> str:
@@ -205,7 +291,15 @@ def summary_markdown(tables: dict) -> str:
                   "met: the rate is on the claimed side of the bar; short: it is not, but the 90 % interval "
                   "still reaches the bar; missed: the whole interval is on the wrong side.", ""]
         lines += claims_markdown(checks) + [""]
+    if tables.get("reliability"):
+        lines += ["## Calibration of the final grasps", ""] + calibration_markdown(tables["reliability"])
+    if tables.get("cap"):
+        lines += cap_markdown(tables["cap"])
+    tested = False
     for name, rows in tables.get("tradeoff", {}).items():
         if len({r["target_success"] for r in rows}) >= 2:      # a trade-off needs two targets at least
-            lines += tradeoff_markdown(name, rows, claims=name == FIG6_CELL)
+            lines += tradeoff_markdown(name, rows, tables.get("fig6_tests", []) if name == FIG6_CELL else [])
+            tested |= name == FIG6_CELL
+    if not tested:
+        lines += fig6_tests_markdown(tables.get("fig6_tests", []))
     return "\n".join(lines).rstrip() + "\n"

@@ -133,39 +133,6 @@ def selection_time_table(records) -> list[dict]:
     return rows
 
 
-#: Bins of the predicted risk for :func:`risk_calibration_table`.
-RISK_BINS = (0.0, 0.05, 0.1, 0.2, 0.35, 0.5, 0.75, 1.0)
-
-
-def risk_calibration_table(records, bins=RISK_BINS) -> list[dict]:
-    """Is the risk a probability? For every executed final grasp of a procedure that computes the risk
-    (all but open-loop), its predicted risk ``rho(tau*(w_hat(b)), b)`` when it was chosen against whether it
-    failed: per uncertainty level and risk bin ``[lo, hi)`` (the last closed), the grasps, the failures, the
-    observed failure rate with its 90 % Clopper-Pearson interval and the mean predicted risk. A calibrated
-    risk puts every bin's failure rate near its mean predicted risk; a conservative one below it. Episodes
-    that ended without a final grasp (object lost, unreachable, error) are left out."""
-    rows = []
-    finals = [r for r in records if r.get("policy") != "open-loop" and r.get("steps")
-              and record_steps(r)[-1].final and r.get("status") == "grasped"]
-    edges = np.asarray(bins, dtype=float)
-    for level in _ordered(r["uncertainty"] for r in finals):
-        at_level = [r for r in finals if r["uncertainty"] == level]
-        risks = np.array([float(record_steps(r)[-1].risk) for r in at_level])
-        failed = np.array([not r["success"] for r in at_level])
-        which = np.clip(np.searchsorted(edges, risks, side="right") - 1, 0, len(edges) - 2)
-        for b in range(len(edges) - 1):
-            chosen = which == b
-            n = int(chosen.sum())
-            if n == 0:
-                continue
-            k = int(failed[chosen].sum())
-            lower, upper = clopper_pearson(k, n)
-            rows.append({"uncertainty": level, "risk_lo": float(edges[b]), "risk_hi": float(edges[b + 1]),
-                         "grasps": n, "failures": k, "failure_rate": k / n, "lower": lower, "upper": upper,
-                         "mean_risk": float(risks[chosen].mean())})
-    return rows
-
-
 #: A probe moved the object ("bumped" it) when ``d_p`` between its true poses before and after exceeds this (m).
 BUMP_THRESHOLD_M = 0.005
 
