@@ -16,6 +16,9 @@ Draw the charts of a campaign from DIR/results.jsonl into DIR/figures (or --into
   summary.md                   the tables in Markdown, and the paper's claims judged on them (met: on the
                                claimed side of the bar; short: not, but the 90% interval reaches it;
                                missed: the whole interval is on the wrong side)
+It also prints the planner's prediction error: over every step a lookahead search chose, the risk the estimator
+reported after the action minus the risk the search predicted for it (bias and mean absolute error, overall
+and per object; records made before steps carried predicted_risk have none).
 Success rates carry two-sided 90% Clopper-Pearson (exact binomial) confidence intervals. The figures can be
 drawn at any time, also while the campaign is still running."""
 
@@ -38,6 +41,7 @@ def draw_and_report(out_dir, into=None, out=None) -> dict:
     """Draw the figures and print the success table and the files written."""
     from wrt_drake.experiments.figures import make_figures
     from wrt_drake.experiments.paper_bar import check_success_claims
+    from wrt_drake.experiments.prediction import prediction_error_of, prediction_lines
 
     out = out or sys.stdout
     made = make_figures(out_dir, into)
@@ -52,6 +56,8 @@ def draw_and_report(out_dir, into=None, out=None) -> dict:
     for row in tables["selection_time"]:
         print(f"  first-action selection: {row['policy']} D={row['depth']}: median {row['first_median_s']:.3f} s "
               f"over {row['episodes']} episode(s)", file=out)
+    for line in prediction_lines(prediction_error_of([out_dir])):
+        print(f"  {line}", file=out)
     for check in check_success_claims(tables["success"]):
         claim, counts = check["claim"], check["counts"]
         off = [f"{e['object']} ({e['verdict']}, {100 * e['success_rate']:.1f}%)" for e in check["objects"]

@@ -52,6 +52,10 @@ class Decision:
     risk: float
     reason: str
     in_place: bool = False
+    #: A searching procedure's prediction of the risk after this action (:attr:`SearchResult.predicted_risk`)
+    #: and its root value ``rho_D`` of the chosen WRT; None when no search chose it.
+    predicted_risk: float | None = None
+    search_value: float | None = None
 
 
 def executable_goal_pose(belief: Belief, region: GoalRegion, goal_feasible, candidates: int = GOAL_POSE_CANDIDATES,
@@ -271,7 +275,8 @@ class RrgInfo:
                                                                 for j, v in by.items())
                        for d, by in result.tiebreak)
         return Decision(wrt, w_hat, final=False, risk=rho,
-                        reason=f"{why}; depth-{self.depth} values: {values}{ties}")
+                        reason=f"{why}; depth-{self.depth} values: {values}{ties}",
+                        predicted_risk=result.predicted_risk, search_value=float(result.value))
 
 
 def prepare_search(wrts, sdf, grid, sigma, region, leaf: str = "risk", feasible=None, com_O=None):

@@ -57,6 +57,9 @@ class SearchResult:
     nodes: int = 0
     #: ``[(d, {j: rho_d}), ...]``: the shallower values that broke a tie at the root (empty when none did).
     tiebreak: list = field(default_factory=list)
+    #: The search's prediction of the risk after the chosen WRT, ``sum_o Pr(o | b, tau) rho_0(SE(b, o, tau))``:
+    #: its depth-1 value with the risk at the leaves (whatever the search's depth and leaf); None at depth 0.
+    predicted_risk: float | None = None
 
 
 @dataclass
@@ -316,4 +319,16 @@ class LookaheadSearch:
         if not candidates:
             raise ValueError("no WRT is allowed: nothing to choose from")
         choice, tiebreak = self._break_ties(support, weights, depth, values, candidates)
-        return SearchResult(choice=choice, value=values[choice], values=values, nodes=self.nodes, tiebreak=tiebreak)
+        return SearchResult(choice=choice, value=values[choice], values=values, nodes=self.nodes, tiebreak=tiebreak,
+                            predicted_risk=self.predicted_risk(support, weights, choice))
+
+    def predicted_risk(self, support: np.ndarray, p: np.ndarray, j: int) -> float:
+        """``sum_o Pr(o | b, tau_j) rho_0(SE(b, o, tau_j))``: the depth-1 value of WRT ``j`` at the root with the
+        risk at the leaves (also for the entropy variant), the risk the search expects the estimator to report
+        after executing ``tau_j``."""
+        leaf, self.leaf = self.leaf, "risk"
+        try:
+            offsets = self.index.of(self.index.cells[support[int(np.argmax(p))]], support)
+            return float(self.action_value(j, support, p, offsets, 1, root=True))
+        finally:
+            self.leaf = leaf

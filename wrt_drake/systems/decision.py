@@ -151,7 +151,8 @@ class DecisionProcedureSystem(LeafSystem):
                                      final=decision.final, risk=decision.risk, in_place=bool(decision.in_place),
                                      map_pose=[float(v) for v in decision.w_hat], reason=decision.reason,
                                      selection_time_s=selection_time_s,
-                                     grid_spacing=[float(v) for v in belief.grid.spacing]))
+                                     grid_spacing=[float(v) for v in belief.grid.spacing],
+                                     predicted_risk=decision.predicted_risk, search_value=decision.search_value))
 
     def _update(self, context, state):
         log = self.log(context)

@@ -5,7 +5,7 @@ at the file boundary, by :meth:`EpisodeStep.to_record` (and read back by :meth:`
 The record's keys, in this order (units SI, angles in radians):
 
 ``step, wrt, kind, final, risk, [in_place], map_pose, reason, selection_time_s, grid_spacing, [outcome],
-[message], [true_pose_before, true_pose_after]``
+[message], [true_pose_before, true_pose_after], [predicted_risk, search_value]``
 
 - ``step`` the request id (0-based), ``wrt`` / ``kind`` the WRT chosen and its kind, ``final`` whether it is the
   final grasp (a lift), ``risk`` the goal's risk ``rho(tau*(w_hat(b)), b)`` when it was chosen;
@@ -16,7 +16,10 @@ The record's keys, in this order (units SI, angles in radians):
 - ``outcome`` / ``message`` (present only when the action did not complete): ``outcome`` is ``unreachable``
   (with the executor's ``message``) or, for an action that ended the episode, the executor's message;
 - ``true_pose_before`` / ``true_pose_after`` (present once the action ran; simulation only, NaN on a real
-  robot): the object's true planar pose ``[x_m, y_m, theta_rad]`` around the action.
+  robot): the object's true planar pose ``[x_m, y_m, theta_rad]`` around the action;
+- ``predicted_risk`` / ``search_value`` (present when a lookahead search chose the WRT): the search's prediction
+  of the risk the estimator will report after the action (the chosen WRT's depth-1 value,
+  :attr:`~wrt_drake.planning.search.SearchResult.predicted_risk`) and its value ``rho_D`` at the search's depth.
 
 Keys in brackets are omitted when absent, as are ``selection_time_s`` and ``grid_spacing`` in records older
 than those fields (read as None).
@@ -28,7 +31,8 @@ from dataclasses import dataclass, replace
 
 #: The record's keys, in the order :meth:`EpisodeStep.to_record` writes them.
 RECORD_KEYS = ("step", "wrt", "kind", "final", "risk", "in_place", "map_pose", "reason", "selection_time_s",
-               "grid_spacing", "outcome", "message", "true_pose_before", "true_pose_after")
+               "grid_spacing", "outcome", "message", "true_pose_before", "true_pose_after",
+               "predicted_risk", "search_value")
 REQUIRED_KEYS = ("step", "wrt", "kind", "final", "risk", "map_pose", "reason")
 #: ``outcome`` of an action the executor found unreachable (nothing moved; the procedure chooses again).
 UNREACHABLE = "unreachable"
@@ -52,6 +56,8 @@ class EpisodeStep:
     message: str | None = None
     true_pose_before: list | None = None
     true_pose_after: list | None = None
+    predicted_risk: float | None = None
+    search_value: float | None = None
 
     @property
     def executed(self) -> bool:
