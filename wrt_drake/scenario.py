@@ -29,6 +29,10 @@ CONTACT_MODELS = ("point", "hydroelastic_with_fallback", "hydroelastic")
 #: touched; ``baseline`` times every motion as before (the committed campaign records ran with it).
 FAST_MOTION, BASELINE_MOTION = "fast", "baseline"
 MOTION_PROFILES = (FAST_MOTION, BASELINE_MOTION)
+#: ``decision.search_model``: the model of the lookahead search's simulated updates (:mod:`wrt_drake.planning.search`):
+#: ``estimator`` (default) the estimator's likelihood and transition, ``noise_free`` the paper's noise-free clusters.
+ESTIMATOR_SEARCH, NOISE_FREE_SEARCH = "estimator", "noise_free"
+SEARCH_MODELS = (ESTIMATOR_SEARCH, NOISE_FREE_SEARCH)
 #: Seeds fit a signed 64-bit integer (the trial tables store them as int64).
 MAX_SEED = 2 ** 63 - 1
 
@@ -139,9 +143,15 @@ class DecisionConfig:
     when its risk under the updated belief is below the threshold (the paper's "if the hand is not already
     grasping at the new w_hat(b)"), instead of letting go and grasping again at the MAP pose. Off by
     default: the campaigns of docs/results.md ran without it.
+
+    ``search_model``: how RRG-Info's lookahead search simulates an update (:mod:`wrt_drake.planning.search`):
+    ``estimator`` (default) with the estimator's observation noise and contact transition, so that its values
+    predict the risk the estimator will report; ``noise_free`` with the paper's noise-free observation clusters
+    and no transition (the campaigns of docs/results.md before issue 16 ran with it).
     """
 
     lift_held_grasp: bool = False
+    search_model: str = field(default=ESTIMATOR_SEARCH, metadata={"choices": SEARCH_MODELS})
 
 
 @dataclass

@@ -279,19 +279,31 @@ class RrgInfo:
                         predicted_risk=result.predicted_risk, search_value=float(result.value))
 
 
-def prepare_search(wrts, sdf, grid, sigma, region, leaf: str = "risk", feasible=None, com_O=None):
+def prepare_search(wrts, sdf, grid, sigma, region, leaf: str = "risk", feasible=None, com_O=None, model=None):
     """Nominal observations (cached) and their reduction for every WRT, over the belief grid's offsets;
     pruning uses the diffuse prior ``sigma``, ``sigma / 5`` and ``sigma / 25``. ``feasible`` and ``com_O``
-    let the search plan re-orientations (see :class:`~wrt_drake.planning.search.LookaheadSearch`)."""
+    let the search plan re-orientations (see :class:`~wrt_drake.planning.search.LookaheadSearch`).
+
+    ``model``: the :class:`~wrt_drake.belief.estimator.StateEstimator` whose observation noise and transition
+    the search's simulated updates use (:mod:`wrt_drake.planning.search_model`; its centre of mass is then the
+    default ``com_O``); None: the paper's noise-free clusters."""
     from wrt_drake.belief.grid import Belief as _Belief
     from wrt_drake.belief.grid import PoseGrid
     from wrt_drake.planning.nominal import nominal_observations
     from wrt_drake.planning.reduction import reduce_observations
     from wrt_drake.planning.search import LookaheadSearch, SearchAction
+    from wrt_drake.planning.search_model import NominalFeatures, SearchModel
 
     centred = PoseGrid(center=(0.0, 0.0, 0.0), half_extent=grid.half_extent, shape=grid.shape)
     offsets = centred.poses().reshape(-1, 3)
     sigma = np.asarray(sigma, dtype=float)
     references = [_Belief.gaussian(centred, sigma * f).p for f in (1.0, 0.2, 0.04)]
-    actions = [SearchAction(w, reduce_observations(nominal_observations(w, sdf, offsets), references)) for w in wrts]
-    return LookaheadSearch(grid, actions, region, leaf=leaf, feasible=feasible, com_O=com_O)
+    actions = []
+    for w in wrts:
+        nominal = nominal_observations(w, sdf, offsets)
+        actions.append(SearchAction(w, reduce_observations(nominal, references),
+                                    features=None if model is None else NominalFeatures.of(nominal)))
+    search_model = None if model is None else SearchModel.of_estimator(model, wrts)
+    if model is not None and com_O is None:
+        com_O = model.com_O
+    return LookaheadSearch(grid, actions, region, leaf=leaf, feasible=feasible, com_O=com_O, model=search_model)

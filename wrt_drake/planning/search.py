@@ -24,12 +24,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from wrt_drake import poses
 from wrt_drake.belief.grid import PoseGrid
 from wrt_drake.planning.reduction import REST, ReducedObservations
 from wrt_drake.planning.risk import goal_fraction, turned_poses
+from wrt_drake.planning.search_model import CHILD_FLOOR, NodeTransition, NominalFeatures, SearchModel
 from wrt_drake.task.goal import GoalRegion
 from wrt_drake.task.wrt import WorldRelativeTrajectory
 
@@ -41,10 +43,12 @@ TIE_TOLERANCE = 1e-9
 
 @dataclass(frozen=True)
 class SearchAction:
-    """One WRT with its reduced observations, indexed by the offset grid."""
+    """One WRT with its reduced observations, indexed by the offset grid, and (for the estimator's model) its
+    nominal observations' features."""
 
     wrt: WorldRelativeTrajectory
     observations: ReducedObservations
+    features: NominalFeatures | None = None
 
 
 @dataclass
@@ -74,8 +78,12 @@ class OffsetIndex:
         self.cells = self.grid.poses().reshape(-1, 3)
 
     def of(self, w_hat, support: np.ndarray | None = None) -> np.ndarray:
-        """Flat offset index of each cell (or of the cells in ``support``), -1 outside the offset grid."""
-        return self.of_poses(w_hat, self.cells if support is None else self.cells[support])
+        """Flat offset index of each cell (or of the cells in ``support``), -1 outside the offset grid
+        (:meth:`of_poses` of those cells, one cell at a time)."""
+        support = np.arange(len(self.cells)) if support is None else np.asarray(support, dtype=np.int64)
+        g = self.grid
+        return _offsets_of(self.cells, support, float(w_hat[0]), float(w_hat[1]), float(w_hat[2]),
+                           np.asarray(g.spacing, dtype=float), np.asarray(g.shape, dtype=np.int64), bool(g.wraps))
 
     def of_poses(self, w_hat, cells: np.ndarray) -> np.ndarray:
         """Flat offset index of the poses ``cells`` (n, 3) from ``w_hat``, -1 outside the offset grid."""
@@ -101,13 +109,45 @@ class OffsetIndex:
         return np.where(inside, flat, -1)
 
 
+@numba.njit(cache=True)
+def _offsets_of(cells, support, xh, yh, th, spacing, shape, wraps):
+    """:meth:`OffsetIndex.of_poses` of ``cells[support]`` from ``(xh, yh, th)``, written out for numba."""
+    c, s = np.cos(th), np.sin(th)
+    nx, ny, nt = shape[0], shape[1], shape[2]
+    out = np.empty(support.shape[0], dtype=np.int64)
+    for n in range(support.shape[0]):
+        x, y, theta = cells[support[n], 0], cells[support[n], 1], cells[support[n], 2]
+        dx, dy = x - xh, y - yh
+        ox, oy = c * dx + s * dy, -s * dx + c * dy
+        ot = (theta - th + np.pi) % (2.0 * np.pi) - np.pi
+        i = int(np.rint(ox / spacing[0] + (nx - 1) / 2))
+        j = int(np.rint(oy / spacing[1] + (ny - 1) / 2))
+        k = int(np.rint(ot / spacing[2] + (nt - 1) / 2))
+        if wraps:
+            k %= nt
+        if 0 <= i < nx and 0 <= j < ny and 0 <= k < nt:
+            out[n] = (i * ny + j) * nt + k
+        else:
+            out[n] = -1
+    return out
+
+
 class LookaheadSearch:
     """``rho_D`` over a set of WRTs for one object (see the module docstring)."""
 
     def __init__(self, grid: PoseGrid, actions: list[SearchAction], region: GoalRegion, coverage: float = 0.5,
-                 leaf: str = "risk", variance_tolerance: float = 0.2, feasible=None, com_O=None):
+                 leaf: str = "risk", variance_tolerance: float = 0.2, feasible=None, com_O=None,
+                 model: SearchModel | None = None):
         if leaf not in ("risk", "entropy"):
             raise ValueError(f"leaf must be 'risk' or 'entropy', got {leaf!r}")
+        if model is not None:
+            missing = [a.wrt.name for a in actions if a.features is None or a.wrt.name not in model.bumps]
+            if missing:
+                raise ValueError(f"the estimator's model needs every WRT's nominal features and bump model; "
+                                 f"missing for {', '.join(missing)}")
+        #: The model of the simulated updates: the estimator's (:mod:`wrt_drake.planning.search_model`), or None
+        #: for the paper's noise-free clusters (a child keeps exactly its cluster's cells, nothing moves).
+        self.model = model
         self.grid, self.actions, self.region, self.coverage, self.leaf = grid, actions, region, coverage, leaf
         self.variance_tolerance = variance_tolerance
         #: ``feasible(w_hat) -> bool``: can the arm execute the goal WRT at ``w_hat``? None: always (the floating
@@ -227,13 +267,16 @@ class LookaheadSearch:
             if self.leaf == "risk" and not self.goal_feasible_at(support, p, turn):
                 return 1.0, -1, []
             return self.leaf_value(p, offsets, support), -1, []
-        values = [self.action_value(j, support, p, offsets, depth, root, turn) for j in range(len(self.actions))]
+        transition = NodeTransition(self.grid, support, p)
+        values = [self.action_value(j, support, p, offsets, depth, root, turn, transition)
+                  for j in range(len(self.actions))]
         best = int(np.argmin(values))
         return values[best], best, values
 
     def action_value(self, j: int, support: np.ndarray, p: np.ndarray, offsets: np.ndarray, depth: int,
-                     root: bool = False, turn: float = 0.0) -> float:
-        """``sum_o Pr(o | b, tau_j(b)) rho_{depth-1}(SE(b, o, tau_j(b)))`` for WRT ``j`` (``depth >= 1``)."""
+                     root: bool = False, turn: float = 0.0, transition: NodeTransition | None = None) -> float:
+        """``sum_o Pr(o | b, tau_j(b)) rho_{depth-1}(SE(b, o, tau_j(b)))`` for WRT ``j`` (``depth >= 1``);
+        ``transition``: the node's (shared by its WRTs; made here when not given)."""
         action = self.actions[j]
         obs = self._labels[j][offsets]
         if root and self.variance_tolerance > 0:
@@ -251,15 +294,43 @@ class LookaheadSearch:
                 break
         if not chosen:      # nothing predicted (all offsets pruned): the WRT is uninformative here
             return self.value(support, p, depth - 1, turn=turn)[0]
+        if self.model is not None and transition is None:
+            transition = NodeTransition(self.grid, support, p)
         expected = 0.0
         for c in chosen:
             keep = obs == c
-            child_support, child, child_turn = support[keep], p[keep] / p[keep].sum(), turn
+            if self.model is None:
+                child_support, child = support[keep], p[keep] / p[keep].sum()
+            else:
+                child_support, child = self.estimator_update(j, support, p, offsets, keep, transition)
+            child_turn = turn
             if action.wrt.kind == "reorient":
                 child_support, child, left = self._turned(child_support, child, action.wrt.reorientation_angle)
                 child_turn = turn + left
             expected += probs[c] / total * self.value(child_support, child, depth - 1, turn=child_turn)[0]
         return expected
+
+    def estimator_update(self, j: int, support: np.ndarray, p: np.ndarray, offsets: np.ndarray, keep: np.ndarray,
+                         transition: NodeTransition) -> tuple[np.ndarray, np.ndarray]:
+        """``SE(b, o_c, tau_j)`` with the estimator's model (:mod:`wrt_drake.planning.search_model`) for the
+        cluster whose cells (of ``support``, at ``offsets`` from the MAP pose) are ``keep``: the observation is
+        the nominal one of its most likely cell; the belief is moved by the transition that observation's
+        contacts condition, then weighed by its likelihood. Returns the child's cells and normalised mass."""
+        action = self.actions[j]
+        features = action.features
+        members = np.flatnonzero(keep)
+        rep = int(offsets[members[int(np.argmax(p[members]))]])
+        w_hat = self.index.cells[support[int(np.argmax(p))]]
+        if features.has_contact(rep):
+            bump = self.model.bump(action.wrt.name)
+            cells, predicted = transition.predict(bump, features.bump(rep, self.com_O, float(w_hat[2]), bump))
+            cell_offsets = self.index.of(w_hat, cells)
+        else:
+            cells, predicted, cell_offsets = support, p, offsets
+        log_l = features.log_likelihood(cell_offsets, rep, self.model.observation)
+        weights = predicted * np.exp(log_l - log_l.max())
+        kept = weights > CHILD_FLOOR * weights.max()
+        return cells[kept], weights[kept] / weights[kept].sum()
 
     def _break_ties(self, support: np.ndarray, p: np.ndarray, depth: int, values: list, candidates) -> tuple:
         """The root's choice among ``candidates``: least ``rho_depth``; WRTs within :data:`TIE_TOLERANCE` of

@@ -28,7 +28,7 @@ from wrt_drake.belief.grid import Belief, initial_belief
 from wrt_drake.belief.refinement import from_config as refinement_from_config
 from wrt_drake.objects.geometry import object_geometry
 from wrt_drake.planning.procedures import POLICIES, OpenLoop, RrgGoal, RrgInfo, prepare_search
-from wrt_drake.scenario import FAST_MOTION, PlanarPose, Scenario
+from wrt_drake.scenario import ESTIMATOR_SEARCH, FAST_MOTION, PlanarPose, Scenario
 from wrt_drake.systems.belief_estimator import BeliefEstimatorSystem
 from wrt_drake.systems.believed_region import BelievedRegion
 from wrt_drake.systems.decision import EMPTY_HAND, GRASPED, DecisionProcedureSystem, episode_outcome
@@ -133,9 +133,12 @@ def make_procedure(policy: str, spec, target_success: float, depth: int = 2, est
         wrts = [w for w in object_wrts(spec, object_geometry(spec), robot) if feasible is not None or w.kind != "reorient"]
         leaf = "entropy" if policy == "rrg-info-entropy" else "risk"
 
+        search_model = scenario.decision.search_model if scenario is not None else ESTIMATOR_SEARCH
+
         def prepared(grid, sigma):
             return prepare_search(wrts, estimator.observation_model.sdf, grid, sigma, region, leaf=leaf,
-                                  feasible=feasible, com_O=estimator.com_O)
+                                  feasible=feasible, com_O=estimator.com_O,
+                                  model=estimator if search_model == ESTIMATOR_SEARCH else None)
 
         search = prepared(prior.grid, np.sqrt(prior.variance()))
         refined = None
