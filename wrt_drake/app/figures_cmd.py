@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 DESCRIPTION = """\
 Draw the charts of a campaign from DIR/results.jsonl into DIR/figures (or --into), as PNG files:
@@ -19,6 +20,9 @@ Draw the charts of a campaign from DIR/results.jsonl into DIR/figures (or --into
                                missed: the whole interval is on the wrong side); the calibration table
                                (every bin with >= 50 grasps within 5 points?), the episodes ending at the
                                action cap, and Fig. 6's claims by a permutation test on mean actions
+It also prints the planner's prediction error: over every step a lookahead search chose, the risk the estimator
+reported after the action minus the risk the search predicted for it (bias and mean absolute error, overall
+and per object; records made before steps carried predicted_risk have none).
 Success rates carry two-sided 90% Clopper-Pearson (exact binomial) confidence intervals. The figures can be
 drawn at any time, also while the campaign is still running. A folder with no results.jsonl but a
 trials.csv.gz (a committed campaign) is drawn from that table: all but selection_time.png and bumps.png."""
@@ -43,6 +47,8 @@ def draw_and_report(out_dir, into=None, out=None) -> dict:
     from wrt_drake.experiments.calibration import calibration_verdict
     from wrt_drake.experiments.figures import make_figures
     from wrt_drake.experiments.paper_bar import check_success_claims
+    from wrt_drake.experiments.prediction import prediction_error_of, prediction_lines
+    from wrt_drake.experiments.results import results_path
 
     out = out or sys.stdout
     made = make_figures(out_dir, into)
@@ -57,6 +63,9 @@ def draw_and_report(out_dir, into=None, out=None) -> dict:
     for row in tables["selection_time"]:
         print(f"  first-action selection: {row['policy']} D={row['depth']}: median {row['first_median_s']:.3f} s "
               f"over {row['episodes']} episode(s)", file=out)
+    if results_path(Path(out_dir)).exists():  # a committed folder's trial table has no per-step predictions
+        for line in prediction_lines(prediction_error_of([out_dir])):
+            print(f"  {line}", file=out)
     for check in check_success_claims(tables["success"]):
         claim, counts = check["claim"], check["counts"]
         off = [f"{e['object']} ({e['verdict']}, {100 * e['success_rate']:.1f}%)" for e in check["objects"]
