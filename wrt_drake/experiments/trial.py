@@ -13,7 +13,9 @@ The record (units SI, angles in the names' units):
 - ``actions``: actions executed; ``steps``: one record per decision
   (:meth:`~wrt_drake.systems.episode_step.EpisodeStep.to_record`: ``{step, wrt, kind, final, risk,
   map_pose: [x_m, y_m, theta_rad], reason, selection_time_s, grid_spacing: [m, m, rad] (the belief's cells),
-  outcome?, true_pose_before, true_pose_after: [x_m, y_m, theta_rad] (the object around that action)}``);
+  outcome?, true_pose_before, true_pose_after: [x_m, y_m, theta_rad] (the object around that action),
+  contacts: [{aspect, sensor, p_W, n_W}, ...] (what the estimator was given for that action; absent in
+  records older than it)}``);
 - ``grasp_error`` (``dx, dy`` m, ``dtheta`` rad, ``dz`` m, ``tilt`` rad, or None), ``in_goal_region``,
   ``lifted``, ``notes``;
 - ``wall_time_s``: the whole trial's wall time (s), ``host``, ``pid``, ``finished_at`` (UTC, ISO 8601);

@@ -33,7 +33,7 @@ from wrt_drake.systems.belief_estimator import BeliefEstimatorSystem
 from wrt_drake.systems.believed_region import BelievedRegion
 from wrt_drake.systems.decision import EMPTY_HAND, GRASPED, DecisionProcedureSystem, episode_outcome
 from wrt_drake.systems.station_runner import StationRunner, WrtRun, WrtWatch
-from wrt_drake.systems.episode_step import UNREACHABLE, EpisodeStep, executed_actions
+from wrt_drake.systems.episode_step import UNREACHABLE, EpisodeStep, executed_actions, observation_contact_records
 from wrt_drake.systems.station import load_scenario_object
 from wrt_drake.systems.station_interface import Station
 from wrt_drake.task.object_goal import goal_offset_region, goal_wrt
@@ -174,9 +174,12 @@ def scenario_refinement(scenario: Scenario, prior: Belief):
     return None if refinement is None else replace(refinement, home=prior.grid)
 
 
-def with_true_poses(step: EpisodeStep, before_after) -> EpisodeStep:
+def with_true_poses(step: EpisodeStep, before_after, contacts: list | None = None) -> EpisodeStep:
     """A decision step with the object's true planar pose before and after its action (x m, y m, theta rad;
-    simulation only: NaN on a real robot), what the bump model is fitted to."""
+    simulation only: NaN on a real robot) and the contacts the estimator was given for it
+    (:func:`~wrt_drake.systems.episode_step.observation_contact_records`), what the bump model is fitted to."""
+    if contacts is not None:
+        step = step.with_changes(contacts=contacts)
     if before_after is None:
         return step
     before, after = before_after
@@ -304,7 +307,8 @@ class EpisodeWatch:
     observation points (WRTs found unreachable at once, one per decision period) are taken from the executor's
     completed results in order, so the watch never waits for a request that is already over. :meth:`observe`
     returns why the episode is over once the decision log says so, else None. ``moved``: request id -> the
-    object's true planar pose before and after it ran; ``notes``: what happened besides the decisions;
+    object's true planar pose before and after it ran; ``felt``: request id -> the contacts its observation
+    gave the estimator (records); ``notes``: what happened besides the decisions;
     ``final_run``: the judged final grasp.
     """
 
@@ -316,6 +320,7 @@ class EpisodeWatch:
         self.request = None
         self.watch: WrtWatch | None = None
         self.moved: dict[int, tuple] = {}
+        self.felt: dict[int, list] = {}
         self.notes: list[str] = []
         self.final_run: WrtRun | None = None
         self._ended_here = False        # the watch ended the episode (and noted why)
@@ -372,6 +377,9 @@ class EpisodeWatch:
         """What a finished request means for the episode (it goes on unless this ends it)."""
         request, n = self.request, self.request.request_id
         self.moved[n] = (poses.planar_pose_from_matrix(run.X_WO_before), poses.planar_pose_from_matrix(run.X_WO_after))
+        felt = observation_contact_records(run.observation)
+        if felt is not None:
+            self.felt[n] = felt
         outcome = episode_outcome(request, run)
         if outcome is None and run.status == UNREACHABLE:
             self.notes.append(f"step {n}: {run.message}; choosing again")
@@ -417,7 +425,7 @@ def run_episode(scenario: Scenario, policy: str = "rrg-goal", target_success: fl
         runner.advance_until(watch.observe)
     log = watch.log()
     belief = estimator_system.memory(estimator_system.GetMyContextFromRoot(runner.context)).belief
-    steps = [with_true_poses(step, watch.moved.get(step.step)) for step in log.steps]
+    steps = [with_true_poses(step, watch.moved.get(step.step), watch.felt.get(step.step)) for step in log.steps]
     return EpisodeResult(policy=policy, status=log.status, steps=steps, final_run=watch.final_run,
                          true_pose_initial=true_initial,
                          true_pose_final=poses.planar_pose_from_matrix(runner.X_WO()), final_belief=belief,

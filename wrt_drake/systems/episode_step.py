@@ -5,7 +5,7 @@ at the file boundary, by :meth:`EpisodeStep.to_record` (and read back by :meth:`
 The record's keys, in this order (units SI, angles in radians):
 
 ``step, wrt, kind, final, risk, [in_place], map_pose, reason, selection_time_s, grid_spacing, [outcome],
-[message], [true_pose_before, true_pose_after]``
+[message], [true_pose_before, true_pose_after], [contacts]``
 
 - ``step`` the request id (0-based), ``wrt`` / ``kind`` the WRT chosen and its kind, ``final`` whether it is the
   final grasp (a lift), ``risk`` the goal's risk ``rho(tau*(w_hat(b)), b)`` when it was chosen;
@@ -16,10 +16,14 @@ The record's keys, in this order (units SI, angles in radians):
 - ``outcome`` / ``message`` (present only when the action did not complete): ``outcome`` is ``unreachable``
   (with the executor's ``message``) or, for an action that ended the episode, the executor's message;
 - ``true_pose_before`` / ``true_pose_after`` (present once the action ran; simulation only, NaN on a real
-  robot): the object's true planar pose ``[x_m, y_m, theta_rad]`` around the action.
+  robot): the object's true planar pose ``[x_m, y_m, theta_rad]`` around the action;
+- ``contacts`` (present once the action ran with an observation): the contacts the state estimator was given
+  for the action, in the observation's order (every aspect's, so a sensor felt by the arm and again by its
+  finger is listed twice): ``[{aspect, sensor, p_W: [x, y, z] m, n_W: [x, y, z]}, ...]``, what the motion
+  model is fitted with (:mod:`wrt_drake.belief.motion_fit`); empty when nothing was felt.
 
-Keys in brackets are omitted when absent, as are ``selection_time_s`` and ``grid_spacing`` in records older
-than those fields (read as None).
+Keys in brackets are omitted when absent, as are ``selection_time_s``, ``grid_spacing`` and ``contacts`` in
+records older than those fields (read as None).
 """
 
 from __future__ import annotations
@@ -28,7 +32,7 @@ from dataclasses import dataclass, replace
 
 #: The record's keys, in the order :meth:`EpisodeStep.to_record` writes them.
 RECORD_KEYS = ("step", "wrt", "kind", "final", "risk", "in_place", "map_pose", "reason", "selection_time_s",
-               "grid_spacing", "outcome", "message", "true_pose_before", "true_pose_after")
+               "grid_spacing", "outcome", "message", "true_pose_before", "true_pose_after", "contacts")
 REQUIRED_KEYS = ("step", "wrt", "kind", "final", "risk", "map_pose", "reason")
 #: ``outcome`` of an action the executor found unreachable (nothing moved; the procedure chooses again).
 UNREACHABLE = "unreachable"
@@ -52,6 +56,7 @@ class EpisodeStep:
     message: str | None = None
     true_pose_before: list | None = None
     true_pose_after: list | None = None
+    contacts: list | None = None
 
     @property
     def executed(self) -> bool:
@@ -83,6 +88,27 @@ class EpisodeStep:
                        ([f"unknown {', '.join(unknown)}"] if unknown else [])
             raise ValueError(f"not an episode step record ({'; '.join(problems)}): {record!r}")
         return EpisodeStep(**record)
+
+
+#: Decimal places of a recorded contact's location (m: 10 um) and normal.
+CONTACT_DECIMALS = 5
+
+
+def contact_records(contacts) -> list[dict]:
+    """The compact record of :class:`~wrt_drake.task.observation.Contact` readings (see the module docstring):
+    aspect name, sensor, location and normal, rounded to :data:`CONTACT_DECIMALS`. ``contacts`` holds
+    ``(aspect_name, contact)`` pairs."""
+    return [{"aspect": aspect, "sensor": contact.sensor,
+             "p_W": [round(float(v), CONTACT_DECIMALS) for v in contact.p_W],
+             "n_W": [round(float(v), CONTACT_DECIMALS) for v in contact.n_W]} for aspect, contact in contacts]
+
+
+def observation_contact_records(observation) -> list[dict] | None:
+    """:func:`contact_records` of every contact an observation holds, in the order the state estimator reads
+    them (``Observation.contacts``: aspect by aspect); None without an observation."""
+    if observation is None:
+        return None
+    return contact_records((aspect.name, contact) for aspect in observation.aspects for contact in aspect.contacts)
 
 
 def executed_actions(steps) -> int:
