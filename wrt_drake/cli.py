@@ -16,6 +16,7 @@ Examples:
   wrt-drake diagram --scenario floating_can.yaml --out diagram.svg   the system diagram as a picture
   wrt-drake experiment --quick --out runs/quick --figures   a small campaign of episodes, then its charts
   wrt-drake figures runs/quick                              the Fig. 4-6 charts of a campaign folder
+  wrt-drake fit-motion runs/quick --write-objects           fit each object's bump model to its records
   wrt-drake calibrate-goal --object box                     check the goal tolerance box at its corners
   wrt-drake sim-driver --scenario hardware_wam.yaml         a simulated robot behind the LCM channels
   wrt-drake run --scenario hardware_wam.yaml --dry-run      the episode against the hardware interface, sending nothing
@@ -125,10 +126,11 @@ def build_parser() -> argparse.ArgumentParser:
     picture.add_argument("--visualizers", action="store_true",
                          help="include the Meshcat visualisers (robot and object, belief); starts a local Meshcat")
 
-    from wrt_drake.app import experiment_cmd, figures_cmd, reach_cmd
+    from wrt_drake.app import experiment_cmd, figures_cmd, fit_motion_cmd, reach_cmd
     reach_cmd.add_parser(commands)
     experiment_cmd.add_parser(commands)
     figures_cmd.add_parser(commands)
+    fit_motion_cmd.add_parser(commands)
     from wrt_drake.app import run_cmd, sim_driver_cmd
     run_cmd.add_parser(commands)
     sim_driver_cmd.add_parser(commands)
@@ -145,6 +147,7 @@ COMMAND_MODULES = {
     "diagram": "diagram_cmd",
     "experiment": "experiment_cmd",
     "figures": "figures_cmd",
+    "fit-motion": "fit_motion_cmd",
     "run": "run_cmd",
     "sim-driver": "sim_driver_cmd",
 }

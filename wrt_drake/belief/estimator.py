@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from wrt_drake.belief.grid import Belief
+from wrt_drake.belief.motion_model import MotionModel
 from wrt_drake.belief.observation_model import ObservationModel, ObservationModelConfig, validate
 from wrt_drake.belief.refinement import GridRefinement, Refined
 from wrt_drake.belief.transition import BumpModel, ReorientationModel, predict_contact, predict_reorientation
@@ -56,19 +57,23 @@ class UpdateInfo:
 
 @dataclass(frozen=True)
 class StateEstimator:
-    """``SE(b, a, o)`` for one object: its observation model, centre of mass and transition parameters."""
+    """``SE(b, a, o)`` for one object: its observation model, centre of mass and transition parameters
+    (``motion``: the object's fitted models, see :meth:`bump_model`; None: ``bump`` for every action)."""
 
     observation_model: ObservationModel
     com_O: np.ndarray
     bump: BumpModel = BumpModel()
     mismatch_log_likelihood: float = -60.0
     refinement: GridRefinement | None = None
+    motion: MotionModel | None = None
 
     @staticmethod
     def for_object(geometry, config: ObservationModelConfig = ObservationModelConfig(),
-                   bump: BumpModel = BumpModel(), refinement: GridRefinement | None = None) -> "StateEstimator":
+                   bump: BumpModel = BumpModel(), refinement: GridRefinement | None = None,
+                   motion: MotionModel | None = None) -> "StateEstimator":
         """The estimator of an :class:`~wrt_drake.objects.geometry.ObjectGeometry` (its SDF grid is cached);
-        ``refinement``: the adaptive grid (None: the belief stays on its initial grid)."""
+        ``refinement``: the adaptive grid (None: the belief stays on its initial grid); ``motion``: the
+        object's fitted transition models (None: ``bump``)."""
         from wrt_drake.geometry.sdf import signed_distance_grid
 
         vertices = np.asarray(geometry.mesh.vertices)
@@ -76,7 +81,15 @@ class StateEstimator:
         model = ObservationModel(signed_distance_grid(geometry), object_radius=radius,
                                  object_height=float(vertices[:, 2].max()), config=config)
         return StateEstimator(observation_model=model, com_O=np.asarray(geometry.center_of_mass, dtype=float),
-                              bump=bump, refinement=refinement)
+                              bump=bump, refinement=refinement, motion=motion)
+
+    def bump_model(self, observation: Observation) -> BumpModel:
+        """The stay/bump model of the action that made ``observation``: the fitted model of its group (its
+        WRT, or its contact type: :class:`~wrt_drake.belief.motion_model.MotionModel`) when the object has
+        fitted models, else ``bump``."""
+        if self.motion is None:
+            return self.bump
+        return self.motion.bump_for(observation.wrt_name, (a.name for a in observation.aspects if a.contacts))
 
     def predict(self, belief: Belief, observation: Observation, reorientation: ReorientationModel | None = None) -> Belief:
         """``sum_w Pr(w' | w, a) b(w)``, conditioned on the observed contacts."""
@@ -89,7 +102,7 @@ class StateEstimator:
             return belief.copy()
         points = np.stack([c.p_W for c in contacts])
         normals = np.stack([c.n_W for c in contacts])
-        return predict_contact(belief, self.com_O, points, normals, self.bump)
+        return predict_contact(belief, self.com_O, points, normals, self.bump_model(observation))
 
     def update(self, belief: Belief, observation: Observation,
                reorientation: ReorientationModel | None = None) -> tuple[Belief, UpdateInfo]:

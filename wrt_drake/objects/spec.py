@@ -36,6 +36,10 @@ The schema (units SI unless a key says ``_deg``; every number must be finite)::
                                    #   instead of ``approach``, from rise_m (>= 0, default 0) straight above its
                                    #   start (see GoalGrasp.wam_approach); the floating hand keeps ``approach``
 
+An object may also have fitted motion parameters (the stay/bump transition model of its estimator), in a
+file of their own beside the object file's folder: ``models/motion/NAME.yaml`` for a bundled object (see
+:mod:`wrt_drake.objects.motion`); :func:`parse_object` reads it into ``ObjectSpec.motion`` (None without one).
+
 Each kind of piece allows only its own size keys. The loader is strict on purpose: an unknown key, a
 missing required key or a bad value raises :class:`ObjectSpecError` naming the file and the key path,
 e.g. ``can.yaml: pieces[1].radius_m: must be > 0, got -0.01``, so a typo never silently becomes a
@@ -54,6 +58,7 @@ import numpy as np
 import yaml
 
 from wrt_drake import poses, resources
+from wrt_drake.objects.motion import ObjectMotion, motion_path
 from wrt_drake.typed_yaml import (
     ConfigError,
     FiniteFloat,
@@ -344,6 +349,9 @@ class ObjectSpec:
     friction: PositiveFloat = 0.8
     hydroelastic_modulus_pa: PositiveFloat = 1.0e7
     source: Path | None = field(default=None, compare=False, metadata={"yaml": False})
+    #: The fitted motion parameters (``motion/NAME.yaml``, see :mod:`wrt_drake.objects.motion`), or None.
+    #: Not part of the solid: two specs differing only here compare equal (and share their geometry).
+    motion: ObjectMotion | None = field(default=None, compare=False, metadata={"yaml": False})
 
     @property
     def has_mesh(self) -> bool:
@@ -365,7 +373,26 @@ def parse_object(data: Any, source: Path) -> ObjectSpec:
     if spec.rotational_symmetry and spec.symmetry_order > 1:
         raise ObjectSpecError(f"{source.name}: symmetry_order: {spec.symmetry_order} with rotational_symmetry: "
                               "true; every turn is already a symmetry, drop symmetry_order")
-    return dataclasses.replace(spec, source=source)
+    return dataclasses.replace(spec, source=source, motion=load_motion(motion_path(source, spec.name), spec.name))
+
+
+def load_motion(path: Path, name: str) -> ObjectMotion | None:
+    """The motion file at ``path`` for the object ``name`` (None if there is none); a malformed one, or one of
+    another object, raises :class:`ObjectSpecError` naming the file."""
+    if not path.is_file():
+        return None
+    where = f"{path.parent.name}/{path.name}"
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as err:
+        raise ObjectSpecError(f"{where}: not valid YAML: {err}") from err
+    try:
+        motion = load_dataclass(ObjectMotion, data, where=where)
+    except ConfigError as error:
+        raise ObjectSpecError(str(error)) from None
+    if motion.object != name:
+        raise ObjectSpecError(f"{where}: object: {motion.object!r} is not the object {name!r} it sits beside")
+    return dataclasses.replace(motion, source=path)
 
 
 def load_object(name_or_path: str | Path) -> ObjectSpec:

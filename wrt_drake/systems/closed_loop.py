@@ -25,6 +25,7 @@ import numpy as np
 from wrt_drake import poses
 from wrt_drake.belief.estimator import StateEstimator
 from wrt_drake.belief.grid import Belief, initial_belief
+from wrt_drake.belief.motion_model import motion_model_from
 from wrt_drake.belief.refinement import from_config as refinement_from_config
 from wrt_drake.objects.geometry import object_geometry
 from wrt_drake.planning.procedures import POLICIES, OpenLoop, RrgGoal, RrgInfo, prepare_search
@@ -174,6 +175,14 @@ def scenario_refinement(scenario: Scenario, prior: Belief):
     return None if refinement is None else replace(refinement, home=prior.grid)
 
 
+def object_estimator(spec, refinement=None) -> StateEstimator:
+    """The state estimator of the object ``spec``: its geometry, the adaptive grid ``refinement``, and its
+    fitted transition models (``spec.motion``, from ``models/motion/NAME.yaml``; an object without them keeps
+    the fixed ``BumpModel()``)."""
+    return StateEstimator.for_object(object_geometry(spec), refinement=refinement,
+                                     motion=motion_model_from(spec.motion))
+
+
 def with_true_poses(step: EpisodeStep, before_after, contacts: list | None = None) -> EpisodeStep:
     """A decision step with the object's true planar pose before and after its action (x m, y m, theta rad;
     simulation only: NaN on a real robot) and the contacts the estimator was given for it
@@ -248,7 +257,7 @@ def build_episode_diagram(scenario: Scenario, policy: str = "rrg-goal", target_s
     spec = load_scenario_object(scenario)
     prior = initial_belief(scenario.nominal_pose.as_vector(), scenario.belief.sigma(), scenario.belief.shape,
                            scenario.belief.num_sigma)
-    estimator = StateEstimator.for_object(object_geometry(spec), refinement=scenario_refinement(scenario, prior))
+    estimator = object_estimator(spec, scenario_refinement(scenario, prior))
     scenario = sample_true_pose(scenario, prior)
     procedure = make_procedure(policy, spec, target_success, depth=depth, estimator=estimator, prior=prior,
                                scenario=scenario)
