@@ -27,7 +27,8 @@ from wrt_drake.typed_yaml import ConfigError
 SIGNED_OPTIONS = {("simulate", "--offset"), ("reach", "--wam-base")}
 #: What each command needs besides the swept option to get as far as reading it ({tmp}: the test's folder).
 REQUIRED = {"calibrate-goal": ["--object", "box"], "diagnose": ["--object", "box"],
-            "diagram": ["--out", "{tmp}/diagram.svg"], "experiment": ["--out", "{tmp}/campaign"]}
+            "diagram": ["--out", "{tmp}/diagram.svg"], "experiment": ["--out", "{tmp}/campaign"],
+            "fit-motion": ["{tmp}/run"]}
 BAD_FLOATS = ["nan", "inf", "-inf", "-1e12", "1e12"]
 BAD_INTS = ["nan", "inf", "1.5", "-1000000000000", "1" + "0" * 20]
 

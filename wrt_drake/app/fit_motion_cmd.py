@@ -17,7 +17,7 @@ from pathlib import Path
 
 import yaml
 
-from wrt_drake.app.option_types import Bounded
+from wrt_drake.app.option_types import SEED, Bounded
 
 DESCRIPTION = """\
 Fit the transition model Pr(w' | w, a) of the belief, the mixture of staying put and being bumped that the
@@ -72,7 +72,7 @@ def add_parser(commands) -> argparse.ArgumentParser:
                         help="groups with a model of their own: per WRT (default), per contact type, or none")
     parser.add_argument("--held-out", type=Bounded(float, 0.0, 1.0, high_open=True), default=0.3, metavar="F",
                         help="fraction of each object's trials held out to judge the fit, in [0, 1) (default 0.3)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the fit / held-out split (default 0)")
+    parser.add_argument("--seed", type=SEED, default=0, metavar="S", help="seed of the fit / held-out split (default 0)")
     parser.add_argument("--poses", choices=("true", "map"), default="true",
                         help="fit from the true poses (default) or from the estimator's MAP poses")
     parser.add_argument("--objects", nargs="+", metavar="NAME", help="fit only these objects")
@@ -112,7 +112,8 @@ def object_metric(spec):
 def fit_all(records: list[dict], by: str, held_out: float, seed: int, source: str, objects=None) -> list:
     """The :class:`~wrt_drake.belief.motion_fit.ObjectFit` of every object of ``records`` (or of ``objects``)
     and the re-orientation report, with the bundled specs: ``[(spec, fit, reorientations)]``."""
-    from wrt_drake.belief.motion_fit import fit_object, record_steps, reorientation_motion, split_trials
+    from wrt_drake.belief.motion_fit import (fit_object, pose_changes, record_steps, reorientation_motion,
+                                             split_trials)
     from wrt_drake.objects.spec import load_object
 
     by_object = defaultdict(list)
@@ -138,6 +139,7 @@ def fit_all(records: list[dict], by: str, held_out: float, seed: int, source: st
         fit = fit_object(name, [s for s in steps if s.trial_id in fit_ids], [s for s in steps if s.trial_id in held_ids],
                          com_O, metric, by=by, source=source)
         reorient = reorientation_motion([pair for f in found for pair in f.reorientations])
+        reorient["between_actions"] = pose_changes([pair for f in found for pair in f.between], metric)
         results.append((spec, fit, reorient))
     return results
 
@@ -168,6 +170,11 @@ def motion_document(fit, run_dirs, held_out: float, seed: int) -> dict:
     return document
 
 
+def _changes(changes) -> dict:
+    return {"steps": changes.steps, "moved_over_1mm": changes.moved, "median_dp_m": _number(changes.median_m),
+            "p90_dp_m": _number(changes.p90_m), "max_dp_m": _number(changes.max_m)}
+
+
 def summary(spec, fit, reorient) -> dict:
     """One object's row of the report (JSON-ready)."""
     row = {"object": fit.object, "fit_trials": fit.fit_trials, "held_out_trials": fit.held_out_trials,
@@ -179,10 +186,9 @@ def summary(spec, fit, reorient) -> dict:
                                             "object_model": _number(fit.held_out_object),
                                             "fixed": _number(fit.held_out_fixed)},
            "beats_fixed": fit.beats_fixed,
-           "steps_without_contact": {"steps": fit.free.steps, "moved_over_1mm": fit.free.moved,
-                                     "median_dp_m": _number(fit.free.median_m), "p90_dp_m": _number(fit.free.p90_m),
-                                     "max_dp_m": _number(fit.free.max_m)},
-           "reorientation_steps": reorient["steps"]}
+           "steps_without_contact": _changes(fit.free),
+           "reorientation_steps": reorient["steps"],
+           "between_actions": _changes(reorient["between_actions"])}
     return row
 
 
@@ -199,6 +205,9 @@ def print_table(rows: list[dict], source: str, by: str) -> None:
         steps = f"{row['fit_steps']}/{row['held_out_steps']}"
         moved = f"{free['moved_over_1mm']}/{free['steps']}" + (
             f" (p90 {1000 * free['p90_dp_m']:.1f} mm)" if free["steps"] else "")
+        between = row["between_actions"]
+        moved += f"; between {between['moved_over_1mm']}/{between['steps']}" + (
+            f" (p90 {1000 * between['p90_dp_m']:.1f} mm)" if between["steps"] else "")
         if model is None:
             print(f"{row['object']:<14} {trials:>7} {steps:>7} {'(too few steps: fixed model)':>46} "
                   f"{'':>7} {ll['fixed'] if ll['fixed'] is not None else float('nan'):>7.2f} {'':>6}  {moved}")
@@ -211,7 +220,8 @@ def print_table(rows: list[dict], source: str, by: str) -> None:
               f"{1000 * model['metres_per_unit_force']:>5.1f}mm {model['radians_per_unit_torque']:>5.2f}{gains} "
               f"{len(row['group_models']):>4} {fitted:>7.2f} {fixed:>7.2f} {fitted - fixed:>+6.2f}  {moved}")
     print("trials and steps: fit/held-out; own: groups with their own model; * gains kept at today's "
-          "(not supported by the data); no-contact moved: steps without contact that moved the object > 1 mm")
+          "(not supported by the data); no-contact moved: steps without contact that moved the object > 1 mm; "
+          "between: how often it moved > 1 mm between two actions (no model covers that)")
 
 
 def main(args) -> int:

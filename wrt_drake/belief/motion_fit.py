@@ -139,6 +139,9 @@ class RecordSteps:
     steps: list[MotionStep] = field(default_factory=list)
     reorientations: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
     without_contacts_record: int = 0      # executed steps whose record has no ``contacts`` (older records)
+    #: ``(after_k, before_k+1)``: the true poses between two consecutive actions (what moved the object while
+    #: no action was being watched, which no transition models)
+    between: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
 
 
 def _pose(value) -> np.ndarray | None:
@@ -153,7 +156,13 @@ def record_steps(record: dict) -> RecordSteps:
     grasp, with finite true poses; the MAP pose after a step is the next step's ``map_pose``."""
     found = RecordSteps()
     steps = record.get("steps") or []
+    previous_after = None
     for index, step in enumerate(steps):
+        if step.get("outcome") is None:
+            before = _pose(step.get("true_pose_before"))
+            if previous_after is not None and before is not None:
+                found.between.append((previous_after, before))
+            previous_after = _pose(step.get("true_pose_after"))
         if step.get("final") or step.get("outcome") is not None:
             continue
         before, after = _pose(step.get("true_pose_before")), _pose(step.get("true_pose_after"))
@@ -399,7 +408,12 @@ class FreeMotion:
 
 def free_motion(steps, metric: PoseMetric) -> FreeMotion:
     """How far the steps without contact moved the object (true poses)."""
-    d = np.asarray([s.after - s.before for s in steps if not s.has_contact], dtype=float).reshape(-1, 3)
+    return pose_changes([(s.before, s.after) for s in steps if not s.has_contact], metric)
+
+
+def pose_changes(pairs, metric: PoseMetric) -> FreeMotion:
+    """How far the object moved from the first pose of each pair to the second (``d_p``, see FreeMotion)."""
+    d = np.asarray([after - before for before, after in pairs], dtype=float).reshape(-1, 3)
     if metric.dims == 3:
         d[:, 2] = metric.wrap(d[:, 2])
     dp = np.sqrt(_dp2(d, metric))
