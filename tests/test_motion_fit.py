@@ -316,3 +316,15 @@ def test_fit_motion_bad_input_exits_2_and_writes_nothing(tmp_path, models_copy, 
         cli_main(["fit-motion", str(run), "--held-out", "1.0"])
     assert exit_.value.code == 2
     assert not out.exists() and not (models_copy / "motion").exists()
+
+
+def test_every_bundled_motion_file_loads_and_beat_the_fixed_model_on_held_out_steps():
+    from wrt_drake import resources
+
+    files = sorted((resources.models_dir() / "motion").glob("*.yaml"))
+    assert files, "no bundled motion files"
+    for path in files:
+        motion = load_object(path.stem).motion
+        assert motion is not None and motion.source == path
+        score = motion.fit["held_out_mean_log_likelihood"]
+        assert score["fitted"] > score["fixed"], path.name
