@@ -25,6 +25,7 @@ import numpy as np
 from wrt_drake import poses
 from wrt_drake.belief.estimator import StateEstimator
 from wrt_drake.belief.grid import Belief, initial_belief
+from wrt_drake.belief.motion_model import motion_model_from
 from wrt_drake.belief.refinement import from_config as refinement_from_config
 from wrt_drake.objects.geometry import object_geometry
 from wrt_drake.planning.procedures import POLICIES, OpenLoop, RrgGoal, RrgInfo, prepare_search
@@ -33,7 +34,7 @@ from wrt_drake.systems.belief_estimator import BeliefEstimatorSystem
 from wrt_drake.systems.believed_region import BelievedRegion
 from wrt_drake.systems.decision import EMPTY_HAND, GRASPED, DecisionProcedureSystem, episode_outcome
 from wrt_drake.systems.station_runner import StationRunner, WrtRun, WrtWatch
-from wrt_drake.systems.episode_step import UNREACHABLE, EpisodeStep, executed_actions
+from wrt_drake.systems.episode_step import UNREACHABLE, EpisodeStep, executed_actions, observation_contact_records
 from wrt_drake.systems.station import load_scenario_object
 from wrt_drake.systems.station_interface import Station
 from wrt_drake.task.object_goal import goal_offset_region, goal_wrt
@@ -177,9 +178,20 @@ def scenario_refinement(scenario: Scenario, prior: Belief):
     return None if refinement is None else replace(refinement, home=prior.grid)
 
 
-def with_true_poses(step: EpisodeStep, before_after) -> EpisodeStep:
+def object_estimator(spec, refinement=None) -> StateEstimator:
+    """The state estimator of the object ``spec``: its geometry, the adaptive grid ``refinement``, and its
+    fitted transition models (``spec.motion``, from ``models/motion/NAME.yaml``; an object without them keeps
+    the fixed ``BumpModel()``)."""
+    return StateEstimator.for_object(object_geometry(spec), refinement=refinement,
+                                     motion=motion_model_from(spec.motion))
+
+
+def with_true_poses(step: EpisodeStep, before_after, contacts: list | None = None) -> EpisodeStep:
     """A decision step with the object's true planar pose before and after its action (x m, y m, theta rad;
-    simulation only: NaN on a real robot), what the bump model is fitted to."""
+    simulation only: NaN on a real robot) and the contacts the estimator was given for it
+    (:func:`~wrt_drake.systems.episode_step.observation_contact_records`), what the bump model is fitted to."""
+    if contacts is not None:
+        step = step.with_changes(contacts=contacts)
     if before_after is None:
         return step
     before, after = before_after
@@ -248,7 +260,7 @@ def build_episode_diagram(scenario: Scenario, policy: str = "rrg-goal", target_s
     spec = load_scenario_object(scenario)
     prior = initial_belief(scenario.nominal_pose.as_vector(), scenario.belief.sigma(), scenario.belief.shape,
                            scenario.belief.num_sigma)
-    estimator = StateEstimator.for_object(object_geometry(spec), refinement=scenario_refinement(scenario, prior))
+    estimator = object_estimator(spec, scenario_refinement(scenario, prior))
     scenario = sample_true_pose(scenario, prior)
     procedure = make_procedure(policy, spec, target_success, depth=depth, estimator=estimator, prior=prior,
                                scenario=scenario)
@@ -307,7 +319,8 @@ class EpisodeWatch:
     observation points (WRTs found unreachable at once, one per decision period) are taken from the executor's
     completed results in order, so the watch never waits for a request that is already over. :meth:`observe`
     returns why the episode is over once the decision log says so, else None. ``moved``: request id -> the
-    object's true planar pose before and after it ran; ``notes``: what happened besides the decisions;
+    object's true planar pose before and after it ran; ``felt``: request id -> the contacts its observation
+    gave the estimator (records); ``notes``: what happened besides the decisions;
     ``final_run``: the judged final grasp.
     """
 
@@ -319,6 +332,7 @@ class EpisodeWatch:
         self.request = None
         self.watch: WrtWatch | None = None
         self.moved: dict[int, tuple] = {}
+        self.felt: dict[int, list] = {}
         self.notes: list[str] = []
         self.final_run: WrtRun | None = None
         self._ended_here = False        # the watch ended the episode (and noted why)
@@ -375,6 +389,9 @@ class EpisodeWatch:
         """What a finished request means for the episode (it goes on unless this ends it)."""
         request, n = self.request, self.request.request_id
         self.moved[n] = (poses.planar_pose_from_matrix(run.X_WO_before), poses.planar_pose_from_matrix(run.X_WO_after))
+        felt = observation_contact_records(run.observation)
+        if felt is not None:
+            self.felt[n] = felt
         outcome = episode_outcome(request, run)
         if outcome is None and run.status == UNREACHABLE:
             self.notes.append(f"step {n}: {run.message}; choosing again")
@@ -420,7 +437,7 @@ def run_episode(scenario: Scenario, policy: str = "rrg-goal", target_success: fl
         runner.advance_until(watch.observe)
     log = watch.log()
     belief = estimator_system.memory(estimator_system.GetMyContextFromRoot(runner.context)).belief
-    steps = [with_true_poses(step, watch.moved.get(step.step)) for step in log.steps]
+    steps = [with_true_poses(step, watch.moved.get(step.step), watch.felt.get(step.step)) for step in log.steps]
     return EpisodeResult(policy=policy, status=log.status, steps=steps, final_run=watch.final_run,
                          true_pose_initial=true_initial,
                          true_pose_final=poses.planar_pose_from_matrix(runner.X_WO()), final_belief=belief,
