@@ -168,3 +168,51 @@ def test_the_update_is_bayes_rule_on_every_cell(can):
     log_l = estimator.observation_model.log_likelihood(observation, grid)
     expected = prior.p * np.exp(log_l - log_l.max())
     assert posterior.p == pytest.approx(expected / expected.sum(), abs=1e-12)
+
+
+def test_a_finger_touching_when_the_arm_stops_pushes_the_object_once(can):
+    """The arm aspect reports every sensor touching when the arm stopped, and the finger already touching
+    reports the same reading again in its own aspect: one physical contact, one unit force. The bump model
+    moves the object ``metres_per_unit_force`` (1 cm) along ``-n`` per contact, so one push through the centre
+    of mass moves it 1 cm (counted twice it moved 2 cm)."""
+    from dataclasses import replace
+
+    from wrt_drake.belief.transition import BumpModel
+
+    geometry, estimator = can
+    bumped_only = replace(estimator, bump=BumpModel(p_bump=1.0, sigma_bump=0.002))
+    com = np.asarray(geometry.center_of_mass, dtype=float)
+    touch = Contact("f1_inner_pad", "pad", p_W=np.array([-CAN_RADIUS, 0.0, com[2]]), n_W=np.array([-1.0, 0.0, 0.0]))
+    arm_path = [poses.transform(poses.rotation_rpy(np.pi, 0.0, 0.0), np.array([-0.1, 0.0, 0.1]))]
+    arm = Aspect(ARM_ASPECT, np.asarray(arm_path), OPEN[None], (touch,), stopped_by_contact=True)
+    fingers = [Aspect(f, arm.X_WH_path[-1:], OPEN[None], (touch,) if f == "f1" else (), f == "f1")
+               for f in FINGER_ASPECTS]
+    observation = Observation("synthetic", np.eye(4), (arm, *fingers), np.zeros(0))
+    assert len(observation.contacts) == 2
+    grid = PoseGrid(center=(0.0, 0.0, 0.0), half_extent=(0.04, 0.04, 0.2), shape=(41, 41, 21))
+    at_origin = np.zeros(grid.shape)
+    at_origin[grid.index_of((0.0, 0.0, 0.0))] = 1.0
+    moved = bumped_only.predict(Belief(grid, at_origin), observation)
+    assert moved.mean()[0] == pytest.approx(0.01, abs=1e-3)
+    assert moved.mean()[1] == pytest.approx(0.0, abs=1e-6) and moved.mean()[2] == pytest.approx(0.0, abs=1e-6)
+    from wrt_drake.belief.transition import transition_contacts
+
+    assert transition_contacts(observation) == (touch,)
+
+
+def test_every_sensor_pushes_once_in_an_executed_touch(box):
+    """A real execution (the geometric executor) in which fingers already touch when the arm stops: the
+    transition sees each sensor once, the readings the likelihood uses."""
+    from wrt_drake.belief.observation_model import unique_contacts
+    from wrt_drake.belief.transition import transition_contacts
+    from wrt_drake.task.wrt_library import wrt_set
+
+    spec, geometry, estimator = box
+    executor = GeometricExecutor(estimator.observation_model.sdf, START)
+    wrt = next(w for w in wrt_set(spec, geometry) if w.name == "end_touch_minus_x")
+    observation = executor.execute(wrt, np.eye(4), np.array([0.01, -0.01, 0.1]))
+    sensors = [c.sensor for c in observation.contacts]
+    assert len(sensors) > len(set(sensors))          # some sensor reported in two aspects
+    pushed = [c.sensor for c in transition_contacts(observation)]
+    assert sorted(pushed) == sorted(set(sensors))
+    assert [c for _, c in unique_contacts(observation)] == list(transition_contacts(observation))

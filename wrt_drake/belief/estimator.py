@@ -28,7 +28,8 @@ import numpy as np
 from wrt_drake.belief.grid import Belief
 from wrt_drake.belief.observation_model import ObservationModel, ObservationModelConfig, validate
 from wrt_drake.belief.refinement import GridRefinement, Refined
-from wrt_drake.belief.transition import BumpModel, ReorientationModel, predict_contact, predict_reorientation
+from wrt_drake.belief.transition import (BumpModel, ReorientationModel, predict_contact, predict_reorientation,
+                                        transition_contacts)
 from wrt_drake.task.observation import Observation
 
 #: Cells whose predicted probability is below this fraction of the largest are not evaluated (their
@@ -79,12 +80,13 @@ class StateEstimator:
                               bump=bump, refinement=refinement)
 
     def predict(self, belief: Belief, observation: Observation, reorientation: ReorientationModel | None = None) -> Belief:
-        """``sum_w Pr(w' | w, a) b(w)``, conditioned on the observed contacts."""
+        """``sum_w Pr(w' | w, a) b(w)``, conditioned on the observed contacts (each physical contact once:
+        :func:`~wrt_drake.belief.transition.transition_contacts`)."""
         if reorientation is not None:
             if self.refinement is not None:  # the turn's outcomes do not fit in a refined window
                 belief = self.refinement.coarsen(belief)
             return predict_reorientation(belief, self.com_O, reorientation)
-        contacts = observation.contacts
+        contacts = transition_contacts(observation)
         if not contacts:
             return belief.copy()
         points = np.stack([c.p_W for c in contacts])

@@ -30,6 +30,8 @@ import numpy as np
 
 from wrt_drake import poses
 from wrt_drake.belief.grid import Belief, PoseGrid
+from wrt_drake.belief.observation_model import unique_contacts
+from wrt_drake.task.observation import Contact, Observation
 
 #: ``d_p`` weighs 1 cm of translation like 0.1 rad of rotation: metres per radian.
 POSE_METRIC_M_PER_RAD = 0.01 / 0.1
@@ -216,6 +218,17 @@ def bump_blur(p: np.ndarray, grid: PoseGrid, targets: np.ndarray, sigma: float) 
     out = np.tensordot(Mx, q, axes=(0, 0))
     out = np.tensordot(My, out, axes=(0, 1)).transpose(1, 0, 2)
     return out
+
+
+def transition_contacts(observation: Observation) -> tuple[Contact, ...]:
+    """The contacts that push the object in the bump model: every physical contact once.
+
+    A finger that was already touching when the arm stopped is reported by the arm aspect (any sensor on the
+    hand) and again by its own finger aspect, the same reading twice; :attr:`Observation.contacts` lists it
+    twice, and a bump built from that list doubles that contact's unit force (a 1 cm bump became 2 cm). These
+    are the contacts the likelihood counts (:func:`~wrt_drake.belief.observation_model.unique_contacts`:
+    one per sensor and location, in the aspect that first read it)."""
+    return tuple(contact for _, contact in unique_contacts(observation))
 
 
 def predict_contact(belief: Belief, com_O: np.ndarray, contact_points_W: np.ndarray,
