@@ -58,16 +58,21 @@ def test_a_concentrated_belief_moves_onto_the_fine_window_at_its_map_pose():
     assert refined is not None and refined.kind == "refined"
     assert FINE.on_lattice(fine.grid) and not FINE.on_lattice(coarse.grid)
     assert np.allclose(fine.grid.center, coarse.map_pose())
-    assert refined.dropped_mass == pytest.approx(1.0 - FINE.window_mass(coarse, coarse.map_pose()))
-    assert refined.dropped_mass <= 1.0 - FINE.min_mass
-    # Piecewise constant: the fine cells whose centres lie in one coarse cell share its mass, in proportion.
+    # Nothing is dropped: the window holds M(w_hat), the remainder (the coarse cells' parts outside) the rest.
+    inside = FINE.window_mass(coarse, coarse.map_pose())
+    assert refined.remainder_mass == pytest.approx(1.0 - inside, abs=1e-12) and fine.remainder_mass == refined.remainder_mass
+    assert 0.0 < refined.remainder_mass <= 1.0 - FINE.min_mass
+    assert fine.remainder.grid == coarse.grid
+    # Every coarse cell's mass is kept: its part inside the window went to the fine cells whose centres lie
+    # in it, shared equally, the part outside stayed in the remainder.
     W = fine.grid.poses().reshape(-1, 3)
     parent = np.array([np.ravel_multi_index(coarse.grid.index_of(w), coarse.grid.shape) for w in W])
-    per_parent = np.bincount(parent, weights=fine.p.ravel(), minlength=coarse.p.size)
-    counts = np.bincount(parent, minlength=coarse.p.size)
-    used = counts > 0
-    ratio = per_parent[used] / (coarse.p.ravel()[used] * counts[used] / counts[used].max())
-    assert np.allclose(ratio[coarse.p.ravel()[used] > 1e-9], ratio[coarse.p.ravel()[used] > 1e-9][0])
+    window_mass = (1.0 - fine.remainder_mass) * fine.p.ravel()
+    per_parent = np.bincount(parent, weights=window_mass, minlength=coarse.p.size)
+    assert per_parent + fine.remainder.p.ravel() == pytest.approx(coarse.p.ravel(), abs=1e-15)
+    for c in np.unique(parent)[:: 7]:
+        shares = window_mass[parent == c]
+        assert np.allclose(shares, shares[0], rtol=1e-9, atol=0.0)
 
 
 def test_a_finer_grid_than_the_window_is_never_coarsened_by_refining():
@@ -110,7 +115,9 @@ def test_a_low_level_belief_follows_its_map_pose_on_its_own_grid():
     a, b = np.array([(old[key], p) for w, p in zip(moved.grid.poses().reshape(-1, 3), moved.p.ravel())
                      if (key := tuple(np.round(w, 9))) in old]).T
     assert np.allclose(b, a * (b.sum() / a.sum()))
-    assert how.dropped_mass == pytest.approx(1.0 - a.sum() / drifted.p.sum(), abs=1e-9) and how.dropped_mass < 0.01
+    # The cells left behind are kept, on the home grid (the same cells): nothing is dropped.
+    assert how.remainder_mass == pytest.approx(1.0 - a.sum() / drifted.p.sum(), abs=1e-9) and how.remainder_mass < 0.01
+    assert moved.remainder.grid == LOW and moved.remainder.p.sum() + (1 - moved.remainder_mass) == pytest.approx(1.0)
     assert refinement.coarsen(moved) is moved
     # Near its centre it stays where it is.
     assert refinement.apply(concentrated(LOW, (0.005, 0.0, 0.0), (0.003, 0.003, 0.02)))[1] is None

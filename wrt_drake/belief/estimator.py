@@ -14,8 +14,9 @@ the belief keeps its spread, and a :class:`ModelMismatchWarning` is issued. The 
 normalised belief: never NaN, never all zero.
 
 Adaptive grid. With a :class:`~wrt_drake.belief.refinement.GridRefinement`, the posterior moves onto the
-finer grid about its MAP pose once (nearly) all of it fits there, and the window follows the MAP pose
-(see :mod:`wrt_drake.belief.refinement`); ``UpdateInfo.refined`` says when.
+finer grid about its MAP pose once (nearly) all of it fits there, the mass outside kept as a coarse
+remainder; the window follows the MAP pose, and is given up when the remainder's posterior grows past
+``leave_mass`` (see :mod:`wrt_drake.belief.refinement`); ``UpdateInfo.refined`` says when.
 """
 
 from __future__ import annotations
@@ -26,9 +27,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from wrt_drake.belief.grid import Belief
+from wrt_drake.belief.mixture import predict_contact_mixture, predict_reorientation_mixture
 from wrt_drake.belief.observation_model import ObservationModel, ObservationModelConfig, validate
 from wrt_drake.belief.refinement import GridRefinement, Refined
-from wrt_drake.belief.transition import (BumpModel, ReorientationModel, predict_contact, predict_reorientation,
+from wrt_drake.belief.transition import (BumpModel, ReorientationModel, predict_contact,
                                         transition_contacts)
 from wrt_drake.task.observation import Observation
 
@@ -81,17 +83,30 @@ class StateEstimator:
 
     def predict(self, belief: Belief, observation: Observation, reorientation: ReorientationModel | None = None) -> Belief:
         """``sum_w Pr(w' | w, a) b(w)``, conditioned on the observed contacts (each physical contact once:
-        :func:`~wrt_drake.belief.transition.transition_contacts`)."""
+        :func:`~wrt_drake.belief.transition.transition_contacts`). A belief on a fine window moves with its
+        remainder, and a bump can push its mass out of the window (:mod:`wrt_drake.belief.mixture`)."""
         if reorientation is not None:
             if self.refinement is not None:  # the turn's outcomes do not fit in a refined window
                 belief = self.refinement.coarsen(belief)
-            return predict_reorientation(belief, self.com_O, reorientation)
+            return predict_reorientation_mixture(belief, self.com_O, reorientation)
         contacts = transition_contacts(observation)
         if not contacts:
             return belief.copy()
         points = np.stack([c.p_W for c in contacts])
         normals = np.stack([c.n_W for c in contacts])
-        return predict_contact(belief, self.com_O, points, normals, self.bump)
+        outside = self._outside(belief)
+        if belief.remainder is None and outside is None:
+            return predict_contact(belief, self.com_O, points, normals, self.bump)
+        return predict_contact_mixture(belief, self.com_O, points, normals, self.bump, outside)
+
+    def _outside(self, belief: Belief):
+        """The grid that holds ``belief``'s mass outside its fine window (None: it is on no window)."""
+        if belief.remainder is not None:
+            return belief.remainder.grid
+        if self.refinement is None or not self.refinement.same_cells(belief.grid):
+            return None
+        grid = self.refinement.remainder_grid(belief)
+        return None if grid == belief.grid else grid
 
     def update(self, belief: Belief, observation: Observation,
                reorientation: ReorientationModel | None = None) -> tuple[Belief, UpdateInfo]:
@@ -99,7 +114,11 @@ class StateEstimator:
 
         A re-orientation's contacts are felt before it turns the object (the guarded move and the closing
         fingers, then the turn): the belief is conditioned on them first, as for an information WRT, and then
-        turned, ``b' = T_turn(SE(b, a, o))`` (the order the lookahead search models)."""
+        turned, ``b' = T_turn(SE(b, a, o))`` (the order the lookahead search models).
+
+        A belief with a remainder is updated part by part with one normaliser: every cell of the window and
+        of the remainder is weighed by its likelihood, ``(1 - r) b_V(w) Pr(o | w)`` and ``b_R(w) Pr(o | w)``,
+        so the remainder's posterior mass grows when the observation is likelier outside the window."""
         if reorientation is not None:
             observed, info = self.update(belief, observation)
             turned = self.predict(observed, observation, reorientation)
@@ -108,35 +127,56 @@ class StateEstimator:
             return turned, info
         validate(observation)
         predicted = self.predict(belief, observation, reorientation)
-        active = predicted.p > ACTIVE_FRACTION * predicted.p.max()
-        with np.errstate(divide="ignore"):
-            log_prior = np.log(predicted.p)
-        log_l = self.observation_model.log_likelihood(observation, predicted.grid, active=active, log_prior=log_prior)
-        best = float(log_l.max())
+        parts = [(predicted.grid, (1.0 - predicted.remainder_mass) * predicted.p)]
+        if predicted.remainder is not None:
+            parts.append((predicted.remainder.grid, predicted.remainder.p))
+        top = max(float(w.max()) for _, w in parts)
+        actives = [w > ACTIVE_FRACTION * top for _, w in parts]
+
+        def likelihoods(prune: bool) -> list[np.ndarray]:
+            out = []
+            for (grid, w), active in zip(parts, actives):
+                if not active.any():
+                    out.append(np.full(grid.shape, -np.inf))
+                    continue
+                with np.errstate(divide="ignore"):
+                    log_prior = np.log(w) if prune else None
+                out.append(self.observation_model.log_likelihood(observation, grid, active=active,
+                                                                 log_prior=log_prior))
+            return out
+
+        log_ls = likelihoods(prune=True)
+        best = max(float(l.max()) for l in log_ls)
         if best < self.mismatch_log_likelihood:  # tempering must see every cell: evaluate without pruning
-            log_l = self.observation_model.log_likelihood(observation, predicted.grid, active=active)
-            best = float(log_l.max())
-        info = UpdateInfo(log_evidence=0.0, max_log_likelihood=best, active_cells=int(np.isfinite(log_l).sum()))
+            log_ls = likelihoods(prune=False)
+            best = max(float(l.max()) for l in log_ls)
+        info = UpdateInfo(log_evidence=0.0, max_log_likelihood=best,
+                          active_cells=int(sum(np.isfinite(l).sum() for l in log_ls)))
         if not np.isfinite(best) or best < self.mismatch_log_likelihood:
             power = 0.0 if not np.isfinite(best) else self.mismatch_log_likelihood / best
-            finite = np.where(np.isfinite(log_l), log_l, -np.inf)
-            log_l = np.where(active, power * finite, -np.inf) if power > 0 else np.where(active, 0.0, -np.inf)
+            log_ls = [np.where(active, power * np.where(np.isfinite(l), l, -np.inf), -np.inf) if power > 0
+                      else np.where(active, 0.0, -np.inf) for l, active in zip(log_ls, actives)]
             message = (f"observation of {observation.wrt_name!r} is not explained by any pose on the grid "
                        f"(best log-likelihood {best:.1f} < {self.mismatch_log_likelihood}); "
                        f"likelihood tempered by power {power:.3f}")
             warnings.warn(message, ModelMismatchWarning, stacklevel=2)
             info.tempered, info.temper_power = True, power
             info.warnings.append(message)
-            best = float(log_l[active].max())
-        weights = predicted.p * np.exp(log_l - best)
-        total = weights.sum()
+            best = max(float(l[active].max()) for l, active in zip(log_ls, actives) if active.any())
+        weights = [w * np.exp(l - best) for (_, w), l in zip(parts, log_ls)]
+        total = float(sum(w.sum() for w in weights))
         info.log_evidence = float(np.log(total) + best) if total > 0 else -np.inf
         if not np.isfinite(total) or total <= 0:  # cannot happen after tempering; keep the prediction if it does
             message = f"update with {observation.wrt_name!r} produced no mass; keeping the predicted belief"
             warnings.warn(message, ModelMismatchWarning, stacklevel=2)
             info.warnings.append(message)
             return predicted, info
-        posterior = Belief(predicted.grid, weights)
+        if len(parts) == 1:
+            posterior = Belief(predicted.grid, weights[0])
+        elif weights[0].sum() > 0:
+            posterior = Belief.mixture(predicted.grid, weights[0], parts[1][0], weights[1])
+        else:  # the observation rules out the whole window: the belief is its remainder
+            posterior = Belief(parts[1][0], weights[1])
         if self.refinement is not None:
             posterior, info.refined = self.refinement.apply(posterior)
         return posterior, info

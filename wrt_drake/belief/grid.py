@@ -4,6 +4,16 @@ The grid is uniform: ``nx x ny x nt`` cells (default 31 x 31 x 25, the paper's) 
 ``[x0 - hx, x0 + hx] x [y0 - hy, y0 + hy] x [theta0 - ht, theta0 + ht]``. Each cell ``w`` stands for its
 *canonical pose* ``w_bar``, the cell centre (section IV). With ``ht >= pi`` the theta axis covers the circle
 and wraps; otherwise it is an interval. The belief is a multinomial over the cells.
+
+A belief on a fine window of the adaptive grid (:mod:`wrt_drake.belief.refinement`) may carry a
+**remainder**: the probability of the poses outside the window, kept on a coarser grid (the one the belief
+came from) rather than dropped. The belief is then the mixture
+
+``b(w) = (1 - r) b_V(w) + b_R(w)``,  ``r = sum_c b_R(c)``,
+
+``b_V`` (:attr:`Belief.p`, summing to 1) over the window's cells and ``b_R`` (:attr:`Remainder.p`, summing
+to ``r``) over the coarse cells. Every statistic of :class:`Belief` (MAP, mean, entropy, samples, ...) is
+of the window part ``b_V``; :attr:`Belief.remainder_mass` is ``r``.
 """
 
 from __future__ import annotations
@@ -107,10 +117,35 @@ class BeliefError(ValueError):
     """A belief that is not a probability distribution over its grid."""
 
 
-class Belief:
-    """A probability for every cell of a :class:`PoseGrid`: ``b(w) >= 0`` and ``sum_w b(w) = 1``."""
+@dataclass(frozen=True)
+class Remainder:
+    """The part ``b_R`` of a belief outside its fine window, on a coarser ``grid``: ``p`` holds absolute
+    probabilities (their sum is the remainder mass ``r < 1``; see the module docstring)."""
 
-    def __init__(self, grid: PoseGrid, probabilities: np.ndarray):
+    grid: PoseGrid
+    p: np.ndarray
+
+    def __post_init__(self):
+        p = np.asarray(self.p, dtype=float)
+        if p.shape != tuple(self.grid.shape):
+            raise BeliefError(f"remainder has shape {p.shape}, its grid has {self.grid.shape}")
+        if not np.all(np.isfinite(p)) or np.any(p < 0):
+            raise BeliefError("remainder has negative or non-finite entries")
+        if not p.sum() < 1.0:
+            raise BeliefError(f"remainder holds all the mass ({p.sum()}): the window would be empty")
+        object.__setattr__(self, "p", p)
+
+    @property
+    def mass(self) -> float:
+        """``r = sum_c b_R(c)``."""
+        return float(self.p.sum())
+
+
+class Belief:
+    """A probability for every cell of a :class:`PoseGrid`: ``b(w) >= 0`` and ``sum_w b(w) = 1``; with a
+    :class:`Remainder`, the window part of the mixture ``(1 - r) b_V + b_R`` (see the module docstring)."""
+
+    def __init__(self, grid: PoseGrid, probabilities: np.ndarray, remainder: Remainder | None = None):
         p = np.asarray(probabilities, dtype=float)
         if p.shape != tuple(grid.shape):
             raise BeliefError(f"belief has shape {p.shape}, grid has {grid.shape}")
@@ -121,6 +156,27 @@ class Belief:
             raise BeliefError("belief has no mass")
         self.grid = grid
         self.p = p / total
+        #: The mass outside the window, on a coarser grid (None: there is none).
+        self.remainder = remainder if remainder is not None and remainder.mass > 0 else None
+
+    @staticmethod
+    def mixture(grid: PoseGrid, window_weights: np.ndarray, remainder_grid: PoseGrid | None,
+                remainder_weights: np.ndarray | None) -> "Belief":
+        """The belief whose window part is ``window_weights`` and whose remainder is ``remainder_weights``,
+        both on one (unnormalised) scale: ``b_V = w_V / sum w_V``, ``b_R = w_R / (sum w_V + sum w_R)``."""
+        w = np.asarray(window_weights, dtype=float)
+        if remainder_weights is None:
+            return Belief(grid, w)
+        q = np.asarray(remainder_weights, dtype=float)
+        window, outside = float(w.sum()), float(q.sum())
+        if not window > 0:
+            raise BeliefError("belief has no mass in its window")
+        return Belief(grid, w, Remainder(remainder_grid, q / (window + outside)))
+
+    @property
+    def remainder_mass(self) -> float:
+        """``r``: the probability that the object is outside the window (0 without a remainder)."""
+        return 0.0 if self.remainder is None else self.remainder.mass
 
     # ------------------------------------------------------------------ construction
     @staticmethod
@@ -138,7 +194,8 @@ class Belief:
         return Belief(grid, np.ones(grid.shape))
 
     def copy(self) -> "Belief":
-        return Belief(self.grid, self.p.copy())
+        remainder = None if self.remainder is None else Remainder(self.remainder.grid, self.remainder.p.copy())
+        return Belief(self.grid, self.p.copy(), remainder)
 
     # ------------------------------------------------------------------ statistics
     def map_index(self) -> tuple[int, int, int]:
@@ -193,7 +250,8 @@ class Belief:
     def summary(self) -> dict:
         mean, var = self.mean(), self.variance()
         return {"map_pose": self.map_pose().tolist(), "map_probability": float(self.p.max()),
-                "mean": mean.tolist(), "std": np.sqrt(var).tolist(), "entropy": self.entropy()}
+                "mean": mean.tolist(), "std": np.sqrt(var).tolist(), "entropy": self.entropy(),
+                "remainder_mass": self.remainder_mass}
 
 
 def initial_belief(center, sigma, shape=DEFAULT_SHAPE, num_sigma: float = 3.0) -> Belief:

@@ -19,6 +19,15 @@ alone makes the risk too low. :func:`goal_fraction` therefore gives each cell th
 For an object with an ``n``-fold symmetry ``S_k`` (:mod:`wrt_drake.task.goal`) the object at ``w`` is the
 object at ``w S_k``, so ``W_G(w_hat) = {w : w S_k in W_G^1(w_hat) for some k}``, ``W_G^1`` the set without
 the symmetry.
+
+A belief with a remainder (the mass ``r`` outside its fine window, on a coarse grid: see
+:mod:`wrt_drake.belief.grid`) cannot place that mass in ``W_G``, whose regions are a few millimetres across:
+the risk counts it as failure,
+
+``rho(tau*(w_hat), b) = r + (1 - r) (1 - sum_w b_V(w) |w ∩ W_G(w_hat)| / |w|)``.
+
+The lookahead search values WRTs on the window part alone; ``r + (1 - r) rho`` is increasing in ``rho``, so
+its choice is the same.
 """
 
 from __future__ import annotations
@@ -135,7 +144,10 @@ def grasp_offsets(W: np.ndarray, w_hat, region: GoalRegion) -> tuple:
 
 
 def risk(belief: Belief, region: GoalRegion, w_hat=None) -> float:
-    """``rho(tau*(w_hat), b)``: the probability that the goal WRT at ``w_hat`` (default: the MAP) fails."""
+    """``rho(tau*(w_hat), b)``: the probability that the goal WRT at ``w_hat`` (default: the MAP) fails; the
+    belief's remainder mass counts as failure (see the module docstring)."""
     w_hat = belief.map_pose() if w_hat is None else w_hat
-    return float(max(0.0, 1.0 - np.sum(belief.p * goal_fraction(belief.grid, w_hat, region))))
+    in_window = float(max(0.0, 1.0 - np.sum(belief.p * goal_fraction(belief.grid, w_hat, region))))
+    r = belief.remainder_mass
+    return float(min(1.0, r + (1.0 - r) * in_window))
 
