@@ -120,3 +120,32 @@ def test_a_belief_follows_an_object_observed_outside_its_window():
     assert "left" in kinds or "moved" in kinds
     error = np.abs(belief.map_pose() - w_true)
     assert error[0] < 0.01 and error[1] < 0.01 and error[2] < np.deg2rad(8.0)
+
+
+def test_a_sweep_through_the_whole_window_leaves_it_for_the_coarse_grid():
+    """Every window pose is swept through by the hand, most of the remainder's poses are not: each window
+    pose keeps only the sweep's likelihood floor ``exp(-8)``, so the window's 0.995 falls below the remainder's
+    unswept 0.005 and the belief leaves the window, onto the coarse grid, most of it off the swept band."""
+    from wrt_drake.belief.estimator import StateEstimator
+    from wrt_drake.objects.geometry import object_geometry
+    from wrt_drake.objects.spec import load_object
+    from wrt_drake.robot import hand_layout
+    from wrt_drake.task.observation import ARM_ASPECT, FINGER_ASPECTS, Aspect, Observation
+
+    geometry = object_geometry(load_object("can"))
+    estimator = StateEstimator.for_object(geometry, refinement=WINDOW)
+    belief, _ = WINDOW.apply(concentrated_with_tail((0.0, 0.0, 0.0), (0.003, 0.003, np.deg2rad(2.0)), tail=0.005))
+    # A sweep at can height straight through the window's centre, along y: every window pose's can is in it.
+    R = poses.rotation_rpy(np.pi, 0.0, 0.0)
+    path = np.stack([poses.transform(R, np.array([0.0, y, 0.16])) for y in np.linspace(-0.25, 0.25, 101)])
+    q = np.zeros(hand_layout.NUM_JOINTS)
+    arm = Aspect(ARM_ASPECT, path, np.repeat(q[None], len(path), axis=0), (), False)
+    fingers = [Aspect(f, path[-1:], q[None], (), False) for f in FINGER_ASPECTS]
+    posterior, info = estimator.update(belief, Observation("sweep", np.eye(4), (arm, *fingers), np.zeros(0)))
+    assert info.refined is not None and info.refined.kind == "left"
+    assert posterior.grid == HIGH and posterior.remainder is None and posterior.p.sum() == pytest.approx(1.0)
+    # The swept band (|x| below the can's radius plus the hand's half width) holds little of it now.
+    px = posterior.p.sum(axis=(1, 2))
+    assert px[np.abs(HIGH.xs) < 0.03].sum() < 0.2
+    # (its single most probable cell may still be the window's, folded into one coarse cell: the rest is
+    # spread thinly over the grid)

@@ -27,9 +27,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from wrt_drake.belief.grid import Belief
-from wrt_drake.belief.mixture import predict_contact_mixture, predict_reorientation_mixture
+from wrt_drake.belief.mixture import EMPTY_WINDOW, predict_contact_mixture, predict_reorientation_mixture
 from wrt_drake.belief.observation_model import ObservationModel, ObservationModelConfig, validate
-from wrt_drake.belief.refinement import GridRefinement, Refined
+from wrt_drake.belief.refinement import GridRefinement, Refined, fold
 from wrt_drake.belief.transition import (BumpModel, ReorientationModel, predict_contact,
                                         transition_contacts)
 from wrt_drake.task.observation import Observation
@@ -173,10 +173,10 @@ class StateEstimator:
             return predicted, info
         if len(parts) == 1:
             posterior = Belief(predicted.grid, weights[0])
-        elif weights[0].sum() > 0:
+        elif weights[0].sum() > EMPTY_WINDOW * total:
             posterior = Belief.mixture(predicted.grid, weights[0], parts[1][0], weights[1])
         else:  # the observation rules out the whole window: the belief is its remainder
-            posterior = Belief(parts[1][0], weights[1])
+            posterior = Belief(parts[1][0], weights[1] + fold(weights[0], predicted.grid, parts[1][0]))
         if self.refinement is not None:
             posterior, info.refined = self.refinement.apply(posterior)
         return posterior, info

@@ -27,6 +27,8 @@ from wrt_drake.belief.transition import (POSE_METRIC_M_PER_RAD, BumpModel, Reori
 MARGIN_SIGMAS = 1.0
 #: Margins are rounded up to a multiple of this many cells (fewer distinct grids, so the caches are reused).
 MARGIN_QUANTUM = 4
+#: A window holding less than this fraction of the mass is given up: the belief becomes its remainder.
+EMPTY_WINDOW = 1e-12
 
 
 def padded_grid(grid: PoseGrid, pad) -> PoseGrid:
@@ -83,8 +85,8 @@ def predict_contact_mixture(belief: Belief, com_O: np.ndarray, points_W: np.ndar
     if q is None:
         return Belief(belief.grid, window)
     window = (1.0 - r) * window
-    if not window.sum() > 0:  # everything was pushed out: the belief is the remainder
-        return Belief(outside, q)
+    if not window.sum() > EMPTY_WINDOW * q.sum():  # (nearly) everything was pushed out: the belief is the remainder
+        return Belief(outside, q + fold(window, belief.grid, outside))
     return Belief.mixture(belief.grid, window, outside, q)
 
 
