@@ -46,8 +46,9 @@ action's observation) (:data:`MAP_POSES`). That pair also moves when the object 
 the belief, the MAP jumped a cell), so the MAP fit is wider than the true motion; it is still judged on the true
 poses of the held-out steps.
 
-The contacts every step is fitted with pass through one function, :func:`fit_contacts` (today: every recorded
-contact, as the estimator passes them to the bump model); the de-duplication of contacts per sensor belongs there.
+The contacts every step is fitted with pass through one function, :func:`fit_contacts`: each physical contact
+once, as the estimator pushes the object with them (a finger already touching when the arm stopped is recorded by
+both aspects).
 
 This module does not import pydrake.
 """
@@ -90,13 +91,18 @@ class MotionFitError(ValueError):
 
 
 def fit_contacts(contacts: list[dict]) -> list[dict]:
-    """The contacts the bump model is fitted with for one step, from the step record's ``contacts``.
-
-    Today every recorded contact, in order, as :meth:`~wrt_drake.belief.estimator.StateEstimator.predict`
-    passes them to the bump model (a sensor felt by the arm and again by its finger counts twice). When the
-    estimator de-duplicates contacts (one per sensor), apply the same helper here, so that the fit sees what
-    the estimator uses."""
-    return list(contacts)
+    """The contacts the bump model is fitted with for one step, from the step record's ``contacts``: every
+    physical contact once, as the estimator pushes the object with them
+    (:func:`~wrt_drake.belief.transition.transition_contacts`: a sensor felt by the arm and again by its
+    finger is the same reading, kept where it was first read; records list contacts in the observation's
+    order, aspect by aspect)."""
+    seen, out = set(), []
+    for contact in contacts:
+        key = (contact["sensor"], tuple(round(float(v), 6) for v in contact["p_W"]))
+        if key not in seen:
+            seen.add(key)
+            out.append(contact)
+    return out
 
 
 @dataclass(frozen=True)
