@@ -2,11 +2,11 @@
 object: brita_pitcher
 by: wrt
 default:
-  p_bump: 0.217459
-  sigma_stay: 0.0008412
-  sigma_bump: 0.0021359
-  metres_per_unit_force: 0.0013723
-  radians_per_unit_torque: 0.0
+  p_bump: 0.244755
+  sigma_stay: 0.000822
+  sigma_bump: 0.0021553
+  metres_per_unit_force: 0.0015512
+  radians_per_unit_torque: 0.02004
 groups:
   goal:
     p_bump: 0.721686
@@ -26,9 +26,9 @@ fit:
   fit_steps: 72
   held_out_steps: 36
   held_out_mean_log_likelihood:
-    fitted: 14.8405
+    fitted: 14.8449
     fixed: 12.9892
   gains_fitted: true
   code:
     version: 0.1.0
-    commit: 97c67630c1c7a075761b598e851e9f973aea149c+dirty
+    commit: 8503817bf8478b8377b2932ac885f22db710a89b

@@ -2,11 +2,11 @@
 object: cooler
 by: wrt
 default:
-  p_bump: 0.121772
+  p_bump: 0.1222
   sigma_stay: 0.0003762
-  sigma_bump: 0.0007178
+  sigma_bump: 0.0007168
   metres_per_unit_force: 0.0
-  radians_per_unit_torque: 1.046483
+  radians_per_unit_torque: 1.045915
 groups:
   goal:
     p_bump: 0.172537
@@ -26,9 +26,9 @@ fit:
   fit_steps: 44
   held_out_steps: 33
   held_out_mean_log_likelihood:
-    fitted: 15.8223
-    fixed: 13.1974
+    fitted: 15.8221
+    fixed: 13.1975
   gains_fitted: true
   code:
     version: 0.1.0
-    commit: 97c67630c1c7a075761b598e851e9f973aea149c+dirty
+    commit: 8503817bf8478b8377b2932ac885f22db710a89b

@@ -2,11 +2,11 @@
 object: giant_tea_cup
 by: wrt
 default:
-  p_bump: 0.273642
-  sigma_stay: 0.0013781
-  sigma_bump: 0.0052292
-  metres_per_unit_force: 0.0013321
-  radians_per_unit_torque: 0.778265
+  p_bump: 0.264239
+  sigma_stay: 0.0013962
+  sigma_bump: 0.0054483
+  metres_per_unit_force: 0.0014756
+  radians_per_unit_torque: 0.968173
 fit:
   command: wrt-drake fit-motion
   runs:
@@ -19,9 +19,9 @@ fit:
   fit_steps: 49
   held_out_steps: 32
   held_out_mean_log_likelihood:
-    fitted: 11.6796
-    fixed: 11.5623
+    fitted: 11.7758
+    fixed: 11.6231
   gains_fitted: true
   code:
     version: 0.1.0
-    commit: 97c67630c1c7a075761b598e851e9f973aea149c+dirty
+    commit: 8503817bf8478b8377b2932ac885f22db710a89b

@@ -4,7 +4,7 @@ by: wrt
 default:
   p_bump: 0.034819
   sigma_stay: 0.0018652
-  sigma_bump: 0.0563148
+  sigma_bump: 0.0563146
   metres_per_unit_force: 0.01
   radians_per_unit_torque: 1.0
 groups:
@@ -27,8 +27,8 @@ fit:
   held_out_steps: 30
   held_out_mean_log_likelihood:
     fitted: 12.9857
-    fixed: 12.4713
+    fixed: 12.4719
   gains_fitted: false
   code:
     version: 0.1.0
-    commit: 97c67630c1c7a075761b598e851e9f973aea149c+dirty
+    commit: 8503817bf8478b8377b2932ac885f22db710a89b

@@ -2,18 +2,18 @@
 object: spray_bottle
 by: wrt
 default:
-  p_bump: 0.386199
-  sigma_stay: 0.0013663
-  sigma_bump: 0.0040738
-  metres_per_unit_force: 0.0012793
-  radians_per_unit_torque: 0.704296
+  p_bump: 0.368139
+  sigma_stay: 0.0013923
+  sigma_bump: 0.0043152
+  metres_per_unit_force: 0.0013349
+  radians_per_unit_torque: 0.567077
 groups:
   goal:
-    p_bump: 0.380061
-    sigma_stay: 0.0013192
-    sigma_bump: 0.004255
-    metres_per_unit_force: 0.0011424
-    radians_per_unit_torque: 0.653539
+    p_bump: 0.363831
+    sigma_stay: 0.0013437
+    sigma_bump: 0.0045403
+    metres_per_unit_force: 0.0011966
+    radians_per_unit_torque: 0.440579
 fit:
   command: wrt-drake fit-motion
   runs:
@@ -26,9 +26,9 @@ fit:
   fit_steps: 72
   held_out_steps: 36
   held_out_mean_log_likelihood:
-    fitted: 11.9546
+    fitted: 11.9501
     fixed: 11.7513
   gains_fitted: true
   code:
     version: 0.1.0
-    commit: 97c67630c1c7a075761b598e851e9f973aea149c+dirty
+    commit: 8503817bf8478b8377b2932ac885f22db710a89b

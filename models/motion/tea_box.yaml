@@ -2,16 +2,16 @@
 object: tea_box
 by: wrt
 default:
-  p_bump: 0.364041
-  sigma_stay: 0.0027701
-  sigma_bump: 0.0099958
-  metres_per_unit_force: 0.0033227
-  radians_per_unit_torque: 0.180293
+  p_bump: 0.367375
+  sigma_stay: 0.0027532
+  sigma_bump: 0.0098988
+  metres_per_unit_force: 0.0039684
+  radians_per_unit_torque: 0.004721
 groups:
   goal:
-    p_bump: 0.252455
-    sigma_stay: 0.0031719
-    sigma_bump: 0.0117661
+    p_bump: 0.252645
+    sigma_stay: 0.0031717
+    sigma_bump: 0.0117615
     metres_per_unit_force: 0.01
     radians_per_unit_torque: 1.0
 fit:
@@ -26,9 +26,9 @@ fit:
   fit_steps: 72
   held_out_steps: 36
   held_out_mean_log_likelihood:
-    fitted: 9.403
-    fixed: 8.6128
+    fitted: 9.3973
+    fixed: 8.613
   gains_fitted: true
   code:
     version: 0.1.0
-    commit: 97c67630c1c7a075761b598e851e9f973aea149c+dirty
+    commit: 8503817bf8478b8377b2932ac885f22db710a89b
