@@ -216,3 +216,25 @@ def test_every_sensor_pushes_once_in_an_executed_touch(box):
     pushed = [c.sensor for c in transition_contacts(observation)]
     assert sorted(pushed) == sorted(set(sensors))
     assert [c for _, c in unique_contacts(observation)] == list(transition_contacts(observation))
+
+
+def test_a_bump_far_narrower_than_a_cell_keeps_the_belief_finite_and_normalised():
+    """A fitted spread of 0.4-0.7 mm (the cooler's) on the high level's 1 cm / 7.2 deg cells, with a contact
+    whose torque turns the cells near the grid's theta edge 0.5 rad beyond it: every theta centre is then
+    more than 38 sigma from the turned pose, each Gaussian weight underflows, and an unguarded normalisation
+    is 0/0 (the cooler's first update failed with NaN). The mass must stay finite, normalised, and each
+    cell's stay part on the cell itself."""
+    from wrt_drake.belief.transition import BumpModel, predict_contact
+
+    grid = PoseGrid(center=(0.0, 0.0, 0.0), half_extent=(0.15, 0.15, np.deg2rad(90.0)), shape=(31, 31, 25))
+    rng = np.random.default_rng(0)
+    belief = Belief(grid, rng.random(grid.shape))
+    model = BumpModel(p_bump=0.12, sigma_stay=0.00038, sigma_bump=0.00072, metres_per_unit_force=0.0,
+                      radians_per_unit_torque=1.05)
+    points = np.array([[0.2, 0.5, 0.1]])       # 0.5 m off the centre of mass: a torque of ~0.5 about it
+    normals = np.array([[1.0, 0.0, 0.0]])
+    moved = predict_contact(belief, np.array([0.0, 0.0, 0.05]), points, normals, model)
+    assert np.all(np.isfinite(moved.p)) and moved.p.min() >= 0.0
+    assert moved.p.sum() == pytest.approx(1.0, abs=1e-12)
+    # the stay part is 88 % of each cell's mass on the cell itself (its neighbours are 26 sigma away)
+    assert np.all(moved.p >= 0.87 * belief.p - 1e-15)

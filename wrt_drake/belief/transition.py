@@ -76,11 +76,15 @@ class ReorientationModel:
 
 
 def _gaussian_matrix(centres: np.ndarray, targets: np.ndarray, sigma: float, period: float | None) -> np.ndarray:
-    """``M[s, t] ∝ exp(-(targets[t] - centres[s])^2 / 2 sigma^2)``, each row normalised to 1."""
+    """``M[s, t] ∝ exp(-(targets[t] - centres[s])^2 / 2 sigma^2)``, each row normalised to 1.
+
+    Each row's exponents are taken relative to its nearest target, so a spread far below the grid spacing (a
+    fitted 0.4 mm stay on 1 cm cells) puts the row's mass on its nearest targets instead of underflowing to 0/0."""
     d = targets[None, :] - centres[:, None]
     if period is not None:
         d = (d + period / 2) % period - period / 2
-    M = np.exp(-0.5 * (d / sigma) ** 2)
+    z = 0.5 * (d / sigma) ** 2
+    M = np.exp(-(z - z.min(axis=1, keepdims=True)))
     M /= M.sum(axis=1, keepdims=True)
     return M
 
@@ -180,7 +184,8 @@ def rotate_about_com(grid: PoseGrid, com_O: np.ndarray, delta_theta: float) -> n
 
 @numba.njit(cache=True, parallel=True)
 def _theta_mix(p, centres, thetas, inv_sigma):
-    """``q[i, j, c] = sum_k p[i, j, k] G(wrap(theta_c - centres[i, j, k])) / Z_ijk`` (one 1-D Gaussian per cell)."""
+    """``q[i, j, c] = sum_k p[i, j, k] G(wrap(theta_c - centres[i, j, k])) / Z_ijk`` (one 1-D Gaussian per cell,
+    its exponents relative to the nearest centre so that ``Z_ijk`` never underflows)."""
     nx, ny, nt = p.shape
     nc = thetas.shape[0]
     q = np.zeros((nx, ny, nc))
@@ -191,11 +196,15 @@ def _theta_mix(p, centres, thetas, inv_sigma):
                 mass = p[i, j, k]
                 if mass == 0.0:
                     continue
-                total = 0.0
+                nearest = np.inf
                 for c in range(nc):
                     d = thetas[c] - centres[i, j, k]
                     d = (d + np.pi) % (2 * np.pi) - np.pi  # poses.wrap_angle, written out for numba
-                    w[c] = np.exp(-0.5 * (d * inv_sigma) ** 2)
+                    w[c] = 0.5 * (d * inv_sigma) ** 2
+                    nearest = min(nearest, w[c])
+                total = 0.0
+                for c in range(nc):  # relative to the nearest centre: no 0/0 for a spread below the spacing
+                    w[c] = np.exp(-(w[c] - nearest))
                     total += w[c]
                 for c in range(nc):
                     q[i, j, c] += mass * w[c] / total
