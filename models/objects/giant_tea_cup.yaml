@@ -30,6 +30,14 @@ goal_grasp:
   # from the start pose ends clear of the object and the table (with a level stand-off 0.10 m back the
   # open fingers swept into the object or the table during the transit).
   approach: {direction: [1, 0, 1], distance_m: 0.15}
+  # On the WAM a short approach entered from above (wam_approach): straight down to 4.2 cm back and 4.2 cm
+  # up, then along H (1, 0, 1) to the grasp. The floating hand's stand-off (10.6 cm back and up) is out of
+  # the arm's reach with the cup 10 cm nearer the base or turned +36 deg there; the can's 3 cm (from 12 cm
+  # up) lost the far cell turned -72 deg; `wrt-drake reach` counts the goal over 98.8 % of the high prior
+  # with this one (97.8 % before). The rest is the cell 10 cm nearer the base and 10 cm toward it in y
+  # (1.1 %): there the arm reaches no hand pose behind the grasp farther than 4 cm back, and none 5 cm
+  # clear of the cup, where a transit must end.
+  wam_approach: {direction: [1, 0, 1], distance_m: 0.06, rise_m: 0.10}
   tolerance: {x_m: 0.015, y_m: 0.02, theta_deg: 30}
   # W_G: the grasp displacements (object off the pose the goal WRT is instantiated at) that still end
   # inside the tolerance and hold, every corner checked on the floating hand by

@@ -32,6 +32,14 @@ goal_grasp:
   rpy_deg: [0, 90, 0]
   spread_deg: 0
   approach: {direction: [0, 0, 1], distance_m: 0.16}
+  # On the WAM the same level approach from 0.12 m back (wam_approach; the arm's transit is collision-checked,
+  # so the floating hand's reason for 0.16 m does not apply): `wrt-drake reach` counts the goal over 98.8 %
+  # of the high prior (97.4 % from 0.16 m) and its executable fraction 97.7 % (92.0 %: from 0.16 m back, with
+  # the drill 10 cm toward the base in y, no arm configuration 5 cm clear of the table reached the stand-off).
+  # From 0.11 m the stand-off's open fingers are within the transit's 5 cm of the drill (68.9 % executable);
+  # from 0.13 m the far cells are lost. The rest: with the drill 10 cm nearer the base and toward it in y
+  # (1.1 %) the arm reaches the grasp but no pose behind it 5 cm clear of the drill.
+  wam_approach: {direction: [0, 0, 1], distance_m: 0.12}
   tolerance: {x_m: 0.012, y_m: 0.012, theta_deg: 8}
   # W_G: the grasp displacements (object off the pose the goal WRT is instantiated at) that still end
   # inside the tolerance and hold, every corner checked on the floating hand by

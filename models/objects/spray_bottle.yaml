@@ -32,6 +32,12 @@ goal_grasp:
   # from the start pose ends clear of the object and the table (with a level stand-off 0.10 m back the
   # open fingers swept into the object or the table during the transit).
   approach: {direction: [1, 0, 1], distance_m: 0.15}
+  # On the WAM a short approach entered from high above (wam_approach): straight down to 3 cm back and 3 cm
+  # up, then along H (1, 0, 1) to the grasp; the descent starts 0.18 m above the grasp, over the head's
+  # height, so the transit ends clear of the bottle. `wrt-drake reach` counts the goal over 98.8 % of the
+  # high prior with it (98.2 % before; executable 98.3 %, 97.6 % before); the cell 10 cm nearer the base
+  # and toward it in y (1.1 %) has no hand pose behind the grasp 5 cm clear of the bottle within reach.
+  wam_approach: {direction: [1, 0, 1], distance_m: 0.0424, rise_m: 0.15}
   tolerance: {x_m: 0.012, y_m: 0.02, theta_deg: 12}
   # W_G: the grasp displacements (object off the pose the goal WRT is instantiated at) that still end
   # inside the tolerance and hold, every corner checked on the floating hand by

@@ -55,3 +55,19 @@ wrts:
     waypoints:
       - {xyz_m: [0.01, 0, 0.423], rpy_deg: [180, 0, 180]}
       - {xyz_m: [0.01, 0, 0.263], rpy_deg: [180, 0, 180]}
+  - name: wam_back_touch_plus_x
+    kind: info
+    robots: [wam]   # the WAM's own replacement for front_touch_plus_x (the far side)
+    description: >-
+      WAM only: the rounded back (-x) end of the body at z = 0.085, palm first sweeping toward +x from the
+      robot's side in the goal grasp's orientation (fingers spread along y), then the fingers close round the
+      body's flats; informs x, as front_touch_plus_x does from the far side the arm cannot reach, and y from
+      the fingers. It descends 0.10 m behind the back end from 0.25 m (just above the head): from 0.40 m the
+      arm could not reach it with the bottle 10 cm nearer the base (`wrt-drake reach`: 97.4 % of the high prior
+      with this height, 89.6 % from 0.40 m).
+    spread_deg: 0
+    preshape_deg: 0
+    waypoints:
+      - {xyz_m: [-0.23, 0, 0.25], rpy_deg: [0, 90, 0]}
+      - {xyz_m: [-0.23, 0, 0.085], rpy_deg: [0, 90, 0]}
+      - {xyz_m: [-0.07, 0, 0.085], rpy_deg: [0, 90, 0]}
