@@ -36,7 +36,11 @@ PROBES = {"wam_handle_back_fingertips": U_O, "wam_handle_side_fingertips": V_O}
 #: leaves it 91.5 % (89.8 % executable; measured with `wrt-drake reach --executable`).
 PROBE_MASS = {"wam_handle_back_fingertips": 0.88, "wam_handle_side_fingertips": 0.95}
 #: ... and executable by the decision procedure's own check (closed_loop.wrt_feasibility): the back probe 79.4 %
-#: at the riser (its transit from the start, kept 5 cm clear of the pitcher, is what the riser costs).
+#: at the riser (its transit from the start, kept 5 cm clear of the pitcher, is what the riser costs; 95.8 % on
+#: the mount's old height, the pitcher branch before the riser was merged, which is where the ">= 88 % when the
+#: file ran alone" came from). The same 79.4 % in a fresh process and after other work (the reach of other
+#: objects, other episodes): the answer does not depend on what the process solved before
+#: (tests/test_wam_ik_order.py), so the bound stays 0.75, 4.4 points under the measure.
 PROBE_EXECUTABLE_MASS = {"wam_handle_back_fingertips": 0.75, "wam_handle_side_fingertips": 0.95}
 #: The floating hand's set as it was before the probes (its campaign records must stay reproducible).
 FLOATING_SET = ["goal", "body_touch_minus_v", "top_touch", "spout_end_touch", "reorient_plus_45",

@@ -20,22 +20,30 @@ from wrt_drake.task.wrt_library import wrt_set
 
 #: The quadrature the reach goals are judged on (cells per axis over +-3 sigma).
 POINTS = (3, 3, 5)
-#: Information WRTs reachable over >= 95 % where fewer than two are (docs/results.md): the spray bottle and
-#: the toblerone keep one top touch (an open finger landing on the top's edge first tipped them over when the
-#: fingers closed along their long axis); the cup none (its top touches' fingers closed onto the table, and
-#: the estimator read the table as the cup: 0 of 3 at low uncertainty; its side touches reach 74 % and 38 %).
-#: Issue 15 asks two for every object: these are still open.
-FEWER_INFORMATIVE = {"spray_bottle": 1, "toblerone": 1, "cup": 0}
+#: Information WRTs reachable over >= 95 % where fewer than two are (docs/results.md): the toblerone keeps one
+#: top touch; its WAM-only slant touch (slant_touch_minus_x with the hand turned half a turn) reaches 93.8 %:
+#: with the prism 10 cm nearer the base, turned 0 (6 % of the mass), the arm reaches the touch from no height
+#: (from 0.25 m not the first waypoint; from the stand-off itself only with an arm link inside the table or
+#: base). (Touched along +x it reached 97.8 % but turned the prism 12-14 deg.) Issue 15 asks two for every
+#: object: this one is still open.
+FEWER_INFORMATIVE = {"toblerone": 1}
 #: Issue 15's goal: the goal WRT reachable over this fraction of the high prior's mass (the pitcher excepted).
 GOAL_MASS = 0.99
-#: Goal WRTs still short of GOAL_MASS at the default mount, with the mass they do reach (measured 97.8 %,
-#: 98.2 % and 97.4 %). The giant tea cup's and the spray bottle's grasp points lie 3.7 cm and 2 cm farther
-#: back than the can's: with the object 10 cm nearer the base straight ahead (1.1 % of the mass) the arm
-#: reaches their grasp but no stand-off behind it (IK from 60 random seeds), only straight above it, where the
-#: open fingers would come down on the rim (and, for the tall bottle, a stand-off clear of its top is out of
-#: reach); the far cells turned -72 deg are out of reach for the grasp itself. The drill's motor overhangs its
-#: grip, so its stand-off cannot rise (0.16 m straight back).
-GOAL_SHORT = {"giant_tea_cup": 0.975, "spray_bottle": 0.98, "power_drill": 0.97}
+#: Goal WRTs still short of GOAL_MASS at the default mount, with the mass they do reach (measured 98.8 % each
+#: with their WAM approaches; 97.8 %, 98.2 % and 97.4 % before). The cell 10 cm nearer the base and 10 cm toward
+#: it in y, turned 0 (1.1 % of the mass), is out of reach for all three: the arm reaches their grasps there but
+#: no hand pose behind them farther than 4 to 6 cm back (Drake's IK from 60 random seeds), none of them 5 cm
+#: clear of the object, where a transit must end (the can's grasp, 3.7 cm nearer the object's centre than the
+#: giant tea cup's, is reached there from above). The far cell 10 cm away in x and y turned -72 deg (0.1 %) is
+#: out of reach as well.
+GOAL_SHORT = {"giant_tea_cup": 0.985, "spray_bottle": 0.985, "power_drill": 0.985}
+#: The floating hand's WRT sets of the objects given WAM-only touches (its campaign records must stay
+#: reproducible): as they were before those touches.
+FLOATING_SETS = {
+    "cup": ["goal", "side_touch_minus_y", "side_touch_plus_y"],
+    "spray_bottle": ["goal", "side_touch_minus_y", "side_touch_plus_y", "front_touch_plus_x"],
+    "toblerone": ["goal", "slant_touch_minus_x", "slant_touch_plus_x", "flat_touch_plus_y"],
+}
 
 
 def test_axis_quadrature_gives_each_cell_its_gaussian_mass():
@@ -80,15 +88,26 @@ def test_the_floating_hand_reaches_every_wrt_everywhere():
     assert [row.mass["high"] for row in rows] == pytest.approx([1.0] * len(rows))
 
 
+@pytest.mark.parametrize("name", sorted(FLOATING_SETS))
+def test_the_wam_only_touches_leave_the_floating_hands_set_as_it_was(name):
+    """The WAM-only replacements (``robots: [wam]``) are not in the floating hand's set, and the touches they
+    replace on the WAM (``robots: [floating]``) still are; the WAM's set has no far-side touch."""
+    spec = load_object(name)
+    assert [w.name for w in wrt_set(spec, robot="floating")] == FLOATING_SETS[name]
+    wam = [w.name for w in wrt_set(spec, robot="wam")]
+    assert [n for n in wam if n.startswith("wam_")] and not set(wam) & {"front_touch_plus_x", "slant_touch_plus_x"}
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", list_objects())
 def test_the_wam_reaches_the_goal_and_two_information_wrts(name):
     """At the default mount, over the high-uncertainty prior (5 cm, 30 deg; quadrature POINTS): at least two
-    information WRTs over >= 95 % of the mass (fewer for FEWER_INFORMATIVE), and the goal WRT over >= 99 %
-    (less for GOAL_SHORT; the pitcher excepted: its handle turned away is what re-orientation is for). The
-    can's, cup's and tea box's side grasps reach it with their WAM-only approach (``goal_grasp.wam_approach``:
-    straight down to 3 cm back and 3 cm up, then 45 deg to the grasp), the cooler with the base 2 cm above
-    the table top (its lift at the far cells)."""
+    information WRTs over >= 95 % of the mass (fewer for FEWER_INFORMATIVE), and the goal WRT over >= 99 % (less
+    for GOAL_SHORT; the pitcher excepted: its handle turned away is what re-orientation is for). The side grasps reach it with their
+    WAM-only approaches (``goal_grasp.wam_approach``: e.g. the can's straight down to 3 cm back and 3 cm up,
+    then 45 deg to the grasp), the cooler with the base 2 cm above the table top (its lift at the far cells).
+    The spray bottle's second and the cup's two informative WRTs are WAM-only touches from the robot's side of
+    the table (``robots: [wam]``)."""
     scenario = Scenario(robot="wam", object=name)
     rows = reach_report(make_kinematics(scenario), wrt_set(load_object(name), robot="wam"), np.zeros(3),
                         {"high": scenario.belief.sigma("high")}, 3.0, scenario.execution.lift_height_m,
@@ -96,12 +115,11 @@ def test_the_wam_reaches_the_goal_and_two_information_wrts(name):
     mass = {row.name: row.mass["high"] for row in rows}
     goal = next(row for row in rows if row.kind == GOAL)
     informative = [row.name for row in rows if row.kind == INFO and row.mass["high"] >= 0.95]
-    needed = FEWER_INFORMATIVE.get(name, 2)
     if name == "brita_pitcher":
         assert 0.5 < goal.mass["high"] < 0.99, mass
     else:
         assert goal.mass["high"] >= GOAL_SHORT.get(name, GOAL_MASS), mass
-    assert len(informative) >= needed, mass
+    assert len(informative) >= FEWER_INFORMATIVE.get(name, 2), mass
 
 
 @pytest.mark.slow
@@ -120,7 +138,8 @@ def test_the_wams_side_grasps_run_clear_of_the_object_over_99_percent(name):
 
 def test_an_executable_wrt_is_a_reachable_one_whose_transit_is_clear():
     """The spray bottle's goal with a stand-off only 3 cm back and 15 cm up is reachable, but there its transit
-    cannot end 5 cm clear of the bottle's top; from its own stand-off (10.6 cm back and up) it is both."""
+    cannot end 5 cm clear of the bottle's top; from its own WAM approach (3 cm back and 18 cm up, down to 3 cm
+    up, then 45 deg to the grasp) it is both."""
     scenario = Scenario(robot="wam", object="spray_bottle")
     spec = load_object("spray_bottle")
     kinematics = make_kinematics(scenario, spec)
