@@ -11,8 +11,25 @@ from wrt_drake.objects.spec import ObjectSpecError, list_objects, load_object, p
 from wrt_drake.task.object_goal import goal_wrt
 from wam_goal_grasp import run_wam_goal_grasp
 
-#: The objects whose goal grasp has a WAM-only approach (models/objects/*.yaml ``wam_approach``).
-WAM_APPROACH = ("can", "cup", "tea_box")
+#: The objects whose goal grasp has a WAM-only approach (models/objects/*.yaml ``wam_approach``), and each
+#: WAM goal WRT's waypoints minus the grasp's position, in O (m): the can's, cup's and tea box's straight down
+#: from 15 cm up to 3 cm back and 3 cm up, then the floating hand's 45 deg line; the giant tea cup's from 14.2
+#: cm up to 4.2 cm back and up; the spray bottle's from 18 cm up (over its head) to 3 cm back and up; the
+#: drill's level, from 12 cm back (16 cm on the floating hand).
+WAM_OFFSETS = {
+    "can": [[-0.03, 0.0, 0.15], [-0.03, 0.0, 0.03], [0.0, 0.0, 0.0]],
+    "cup": [[-0.03, 0.0, 0.15], [-0.03, 0.0, 0.03], [0.0, 0.0, 0.0]],
+    "giant_tea_cup": [[-0.0424, 0.0, 0.1424], [-0.0424, 0.0, 0.0424], [0.0, 0.0, 0.0]],
+    "power_drill": [[-0.12, 0.0, 0.0], [0.0, 0.0, 0.0]],
+    "spray_bottle": [[-0.03, 0.0, 0.18], [-0.03, 0.0, 0.03], [0.0, 0.0, 0.0]],
+    "tea_box": [[-0.03, 0.0, 0.15], [-0.03, 0.0, 0.03], [0.0, 0.0, 0.0]],
+}
+WAM_APPROACH = tuple(WAM_OFFSETS)
+#: The floating hand's goal WRT offsets: 0.15 m along H (1, 0, 1) / sqrt 2 (10.6 cm back and up), the drill's
+#: 0.16 m level.
+D45 = 0.15 / np.sqrt(2)
+FLOATING_OFFSETS = {name: [[-D45, 0.0, D45], [0.0, 0.0, 0.0]] for name in WAM_OFFSETS} | {
+    "power_drill": [[-0.16, 0.0, 0.0], [0.0, 0.0, 0.0]]}
 
 
 def _offsets_O(spec, robot: str) -> np.ndarray:
@@ -28,12 +45,8 @@ def test_the_objects_with_a_wam_approach_are_the_ones_listed():
 @pytest.mark.parametrize("name", WAM_APPROACH)
 def test_the_wam_comes_down_behind_the_grasp_and_the_floating_hand_approaches_as_before(name):
     spec = load_object(name)
-    d = 0.15 / np.sqrt(2)
-    # the floating hand: 0.15 m along H (1, 0, 1) / sqrt 2, from 10.6 cm back (-x_O) and 10.6 cm up
-    np.testing.assert_allclose(_offsets_O(spec, "floating"), [[-d, 0.0, d], [0.0, 0.0, 0.0]], atol=1e-12)
-    # the WAM: straight down from 15 cm up to 3 cm back and 3 cm up, then the same 45 deg line to the grasp
-    np.testing.assert_allclose(_offsets_O(spec, "wam"), [[-0.03, 0.0, 0.15], [-0.03, 0.0, 0.03], [0.0, 0.0, 0.0]],
-                               atol=2e-4)
+    np.testing.assert_allclose(_offsets_O(spec, "floating"), FLOATING_OFFSETS[name], atol=1e-12)
+    np.testing.assert_allclose(_offsets_O(spec, "wam"), WAM_OFFSETS[name], atol=2e-4)
     # the grasp itself and the hand's orientation are the same on both robots
     wam, floating = goal_wrt(spec, "wam").X_OH, goal_wrt(spec, "floating").X_OH
     np.testing.assert_array_equal(wam[-1], floating[-1])
