@@ -21,11 +21,13 @@ from wrt_drake.task.wrt_library import wrt_set
 #: The quadrature the reach goals are judged on (cells per axis over +-3 sigma).
 POINTS = (3, 3, 5)
 #: Information WRTs reachable over >= 95 % where fewer than two are (docs/results.md): the toblerone keeps one
-#: top touch; its WAM-only slant touch (slant_touch_minus_x with the hand turned half a turn) reaches 93.8 %:
-#: with the prism 10 cm nearer the base, turned 0 (6 % of the mass), the arm reaches the touch from no height
-#: (from 0.25 m not the first waypoint; from the stand-off itself only with an arm link inside the table or
-#: base). (Touched along +x it reached 97.8 % but turned the prism 12-14 deg.) Issue 15 asks two for every
-#: object: this one is still open.
+#: top touch; its slant_touch_minus_x reaches 81 % (the turn +36 deg out of the wrist's reach). Tried: the same
+#: touch with the hand turned half a turn about its approach, from 0.25 m, reached 93.8 % (with the prism 10 cm
+#: nearer the base, turned 0, 6 % of the mass, no height works) and moved the prism <= 1.8 mm and 2.3 deg at
+#: three poses in physics, but its seed-9201 sample went 1 of 3 against 3 of 3 (it turned the prism 10-13 deg in
+#: four of six uses when the belief was off, as slant_touch_minus_x does), so it was not kept; touched along +x it
+#: reached 97.8 % but turned the prism by 12-14 deg even at the true pose. Issue 15 asks two for every object:
+#: this one is still open.
 FEWER_INFORMATIVE = {"toblerone": 1}
 #: Issue 15's goal: the goal WRT reachable over this fraction of the high prior's mass (the pitcher excepted).
 GOAL_MASS = 0.99
@@ -42,7 +44,6 @@ GOAL_SHORT = {"giant_tea_cup": 0.985, "spray_bottle": 0.985, "power_drill": 0.98
 FLOATING_SETS = {
     "cup": ["goal", "side_touch_minus_y", "side_touch_plus_y"],
     "spray_bottle": ["goal", "side_touch_minus_y", "side_touch_plus_y", "front_touch_plus_x"],
-    "toblerone": ["goal", "slant_touch_minus_x", "slant_touch_plus_x", "flat_touch_plus_y"],
 }
 
 

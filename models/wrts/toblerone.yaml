@@ -6,7 +6,6 @@ object: toblerone
 wrts:
   - name: slant_touch_minus_x
     kind: info
-    robots: [floating]   # the WAM's own: wam_slant_touch_minus_x (this one reaches 81 % of the high prior)
     description: >-
       The -x slanted face (outward normal (-0.866, -0.5)) at z = 0.07, palm first along its inward normal;
       the goal's top pinch touches the flat +y face and the apex, so this face gives the displacement
@@ -57,19 +56,3 @@ wrts:
     waypoints:
       - {xyz_m: [0, 0, 0.39], rpy_deg: [180, 0, 180]}
       - {xyz_m: [0, 0, 0.23], rpy_deg: [180, 0, 180]}
-  - name: wam_slant_touch_minus_x
-    kind: info
-    robots: [wam]
-    description: >-
-      WAM only: slant_touch_minus_x with the hand turned half a turn about its approach (F3 and F1/F2 swap
-      edges of the face: the same palm touch along the face's normal, the fingers closing round the same
-      two edges) and descending from 0.25 m instead of 0.40 m; the arm's wrist reaches it with the prism
-      turned +36 deg, where it could not reach slant_touch_minus_x (`wrt-drake reach`: 93.8 % of the high
-      prior against 81 %). (Touched along +x instead, 30 deg off the face's normal, it reached 97.8 %, but
-      the palm meeting the slanted face turned the prism by 12-14 deg in physics: not an information WRT.)
-    spread_deg: 0
-    preshape_deg: 0
-    waypoints:
-      - {xyz_m: [-0.1721, -0.09, 0.25], rpy_deg: [0, 90, 30.001]}
-      - {xyz_m: [-0.1721, -0.09, 0.07], rpy_deg: [0, 90, 30.001]}
-      - {xyz_m: [-0.0336, -0.01, 0.07], rpy_deg: [0, 90, 30.001]}
