@@ -92,6 +92,17 @@ def build_parser() -> argparse.ArgumentParser:
     calib.add_argument("--grow", type=Bounded(float, 1.0, 10.0), default=2.0,
                        help="start each end at this multiple of the goal tolerance, 1 to 10 (default 2: a guarded "
                             "approach forgives more than the tolerance along its direction)")
+    calib.add_argument("--map", action="store_true",
+                       help="measure the success map P_s instead: the goal WRT at every point of a lattice of "
+                            "displacements, smoothed, written to goal_maps/NAME.npz beside the object file's folder "
+                            "(resumes an interrupted run)")
+    calib.add_argument("--points", type=Bounded(int, 3, 41), metavar="N",
+                       help="with --map: lattice points per axis, 3 to 41 (default 11)")
+    calib.add_argument("--extent", type=Bounded(float, 0.0, None, low_open=True), nargs=3,
+                       metavar=("X_M", "Y_M", "THETA_DEG"),
+                       help="with --map: the lattice's half-extent about the inscribed set's centre (default 3 "
+                            "times its half-widths)")
+    calib.add_argument("--out", metavar="FILE.npz", help="with --map: write the map here instead")
     calib.add_argument("--json", action="store_true")
 
     diag = commands.add_parser(

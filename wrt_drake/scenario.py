@@ -148,10 +148,15 @@ class DecisionConfig:
     ``estimator`` (default) with the estimator's observation noise and contact transition, so that its values
     predict the risk the estimator will report; ``noise_free`` with the paper's noise-free observation clusters
     and no transition (the campaigns of docs/results.md before issue 16 ran with it).
+
+    ``goal_set``: what the risk counts as success (:func:`wrt_drake.task.object_goal.goal_offset_region`):
+    ``map`` (default) the object's measured success map ``P_s`` where it has one (``models/goal_maps/``), else its
+    inscribed ``offset_tolerance`` region; ``inscribed`` always that region.
     """
 
     lift_held_grasp: bool = False
     search_model: str = field(default=ESTIMATOR_SEARCH, metadata={"choices": SEARCH_MODELS})
+    goal_set: str = field(default="map", metadata={"choices": ("map", "inscribed")})
 
 
 @dataclass

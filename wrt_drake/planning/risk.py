@@ -28,10 +28,20 @@ the risk counts it as failure,
 
 The lookahead search values WRTs on the window part alone; ``r + (1 - r) rho`` is increasing in ``rho``, so
 its choice is the same.
+
+A goal region with a measured success map ``P_s`` (:mod:`wrt_drake.task.success_map`) replaces the 0/1
+indicator of ``W_G`` by the probability that the goal grasp succeeds at each displacement:
+
+``rho(tau*(w_hat), b) = 1 - sum_w b(w) (1 / |w|) int_w P_s(e(w', w_hat)) dw'``,
+
+the cell average taken at the same ``n^3`` sub-samples (for an ``n``-fold symmetric object the most of
+``P_s`` over the turned poses ``w S_k``, whose maps do not overlap).
 """
 
 from __future__ import annotations
 
+
+from dataclasses import replace
 
 import numpy as np
 
@@ -42,6 +52,8 @@ from wrt_drake.task.goal import GoalRegion, inside_shape
 
 #: Sub-samples per axis of a cell in :func:`goal_fraction`.
 CELL_SAMPLES = 5
+#: Cells whose sub-samples a success map reads at a time (bounds the memory of :func:`goal_fraction`).
+MAP_CHUNK_CELLS = 4096
 
 
 def goal_set(grid: PoseGrid, w_hat, region: GoalRegion) -> np.ndarray:
@@ -61,14 +73,16 @@ def goal_fraction(grid: PoseGrid, w_hat, region: GoalRegion, samples: int = CELL
     whose centre's error moved that much nearer the region's centre on every axis is outside has none of
     its poses inside, and one whose centre's error moved that much further out is inside has all of them
     inside (see :func:`in_goal_set`'s ``margin``).
+
+    With a success map (``region.success_map``) each cell gets the average of ``P_s`` over the same
+    sub-samples instead, for the cells that can reach into the map's lattice box (the others hold 0): see
+    the module docstring.
     """
     W = grid.poses()
     half = 0.5 * grid.spacing
-    reach = max(abs(region.center[0]) + region.x, abs(region.center[1]) + region.y)
-    # A symmetric object's turned pose w S_k moves by a further |t_k| |delta_theta|.
-    turn_reach = max(float(np.hypot(tx, ty)) for tx, ty, _ in region.symmetry_turns())
-    lever = 2.0 * float(np.hypot(*region.X_OH[:2, 3])) + 2.0 * reach + 0.05 + turn_reach
-    grow = float(np.hypot(half[0], half[1])) + lever * half[2]
+    if region.success_map is not None:
+        return _map_fraction(W, half, w_hat, region, samples)
+    grow = _cell_reach(half, region)
     candidates = in_goal_set(W, w_hat, region, margin=(-grow, -grow, -half[2]))
     fraction = np.zeros(W.shape[:-1])
     interior = in_goal_set(W, w_hat, region, margin=(grow, grow, half[2]))
@@ -79,6 +93,55 @@ def goal_fraction(grid: PoseGrid, w_hat, region: GoalRegion, samples: int = CELL
     inside = in_goal_set(W[candidates][:, None, :] + offsets[None], w_hat, region)
     fraction[candidates] = inside.mean(axis=1)
     return fraction
+
+
+def _cell_reach(half: np.ndarray, region: GoalRegion) -> float:
+    """How far the grasp error can move within a cell of half-widths ``half`` (see :func:`goal_fraction`)."""
+    reach = max(abs(region.center[0]) + region.x, abs(region.center[1]) + region.y)
+    # A symmetric object's turned pose w S_k moves by a further |t_k| |delta_theta|.
+    turn_reach = max(float(np.hypot(tx, ty)) for tx, ty, _ in region.symmetry_turns())
+    lever = 2.0 * float(np.hypot(*region.X_OH[:2, 3])) + 2.0 * reach + 0.05 + turn_reach
+    return float(np.hypot(half[0], half[1])) + lever * half[2]
+
+
+def map_support(region: GoalRegion) -> GoalRegion:
+    """The box of the region's success map's lattice as a goal region without a map: outside it ``P_s = 0``."""
+    success_map = region.success_map
+    hx, hy, ht = success_map.half_extent
+    cx, cy, ct = success_map.center
+    theta = region.theta if success_map.ignores_theta else ht
+    return replace(region, x=hx, y=hy, theta=theta, center=(cx, cy, 0.0 if success_map.ignores_theta else ct),
+                   shape="box", success_map=None)
+
+
+def _map_fraction(W: np.ndarray, half: np.ndarray, w_hat, region: GoalRegion, samples: int) -> np.ndarray:
+    """:func:`goal_fraction` with a success map: the cell average of ``P_s`` at the ``samples^3`` sub-samples,
+    for the cells that can reach into the map's box (the others hold ``P_s = 0``)."""
+    support = map_support(region)
+    grow = _cell_reach(half, support)
+    candidates = np.flatnonzero(in_goal_set(W, w_hat, support, margin=(-grow, -grow, -half[2])).ravel())
+    fraction = np.zeros(W.shape[:-1])
+    ticks = (np.arange(samples) + 0.5) / samples - 0.5
+    offsets = np.stack(np.meshgrid(ticks, ticks, ticks, indexing="ij"), axis=-1).reshape(-1, 3) * 2.0 * half
+    cells, flat = W.reshape(-1, 3), fraction.reshape(-1)
+    for start in range(0, len(candidates), MAP_CHUNK_CELLS):
+        chosen = candidates[start:start + MAP_CHUNK_CELLS]
+        flat[chosen] = success_probability(cells[chosen][:, None, :] + offsets[None], w_hat, region).mean(axis=1)
+    return fraction
+
+
+def success_probability(W: np.ndarray, w_hat, region: GoalRegion) -> np.ndarray:
+    """``P_s(e(w, w_hat))`` of the region's success map at each pose ``w`` of ``W`` (..., 3); for an ``n``-fold
+    symmetric object the most over the turned poses ``w S_k``."""
+    success_map = region.success_map
+    centre = np.asarray(region.center, dtype=float)
+    best = np.zeros(W.shape[:-1])
+    for turn in region.symmetry_turns():
+        turned = W if region.symmetry_order == 1 else turned_poses(W, turn)
+        d = grasp_offsets(turned, w_hat, region)
+        e = np.stack([dk + ck for dk, ck in zip(d, centre)], axis=-1)
+        best = np.maximum(best, success_map(e))
+    return best
 
 
 def in_goal_set(W: np.ndarray, w_hat, region: GoalRegion, margin=(0.0, 0.0, 0.0)) -> np.ndarray:

@@ -117,7 +117,8 @@ def make_procedure(policy: str, spec, target_success: float, depth: int = 2, est
     ``delta = 1 - target_success``. The RRG-Info procedures need the estimator (its geometry) and the prior
     (its grid and spread) to prepare their search, and the scenario (its robot) to judge reachability."""
     robot = scenario.robot if scenario is not None else "floating"
-    goal, region = goal_wrt(spec, robot), goal_offset_region(spec)
+    goal_set = scenario.decision.goal_set if scenario is not None else "map"
+    goal, region = goal_wrt(spec, robot), goal_offset_region(spec, goal_set)
     delta = 1.0 - target_success
     lift_held = scenario is not None and scenario.decision.lift_held_grasp
     if policy in ("open-loop", "rrg-goal"):

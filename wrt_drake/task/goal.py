@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from wrt_drake import poses
+from wrt_drake.task.success_map import SuccessMap
 
 MAX_TILT_RAD = np.deg2rad(20.0)
 MAX_DZ_M = 0.03
@@ -32,7 +33,12 @@ class GoalRegion:
     calibrated goal set ``W_G`` may be lopsided, see :mod:`wrt_drake.task.goal_calibration`), and a ``shape``:
     with ``u_k = |e_k - c_k| / h_k``, ``box`` is ``max_k u_k <= 1``, ``ellipsoid`` is ``sum_k u_k^2 <= 1``,
     ``diamond`` is ``sum_k u_k <= 1`` (over x, y and, unless ``symmetric``, theta). ``symmetry_order`` ``n``
-    and ``symmetry_axis_xy`` ``a``: the object's discrete symmetry (module docstring; 1: none)."""
+    and ``symmetry_axis_xy`` ``a``: the object's discrete symmetry (module docstring; 1: none).
+
+    ``success_map``: the measured ``P_s(e)`` of :mod:`wrt_drake.task.success_map` (None: none). With one, the
+    risk (:func:`wrt_drake.planning.risk.goal_fraction`) counts a displacement ``e`` as a success with
+    probability ``P_s(e)`` instead of by the shape above; the shape still judges :func:`in_goal_region`'s
+    callers and stays the inscribed set the map's 1s surround."""
 
     X_OH: np.ndarray
     x: float
@@ -43,6 +49,7 @@ class GoalRegion:
     shape: str = "box"
     symmetry_order: int = 1
     symmetry_axis_xy: tuple[float, float] = (0.0, 0.0)
+    success_map: SuccessMap | None = None
 
     def __post_init__(self):
         if self.shape not in SHAPE_EXPONENTS:
@@ -53,6 +60,14 @@ class GoalRegion:
         if self.symmetry_order > 1 and abs(self.center[2]) + self.theta >= np.pi / self.symmetry_order:
             raise ValueError(f"a goal region of +-{np.rad2deg(self.theta):.1f} deg about {np.rad2deg(self.center[2]):.1f}"
                              f" deg overlaps its copies {360 / self.symmetry_order:g} deg away")
+        if self.success_map is not None:
+            if self.symmetric != self.success_map.ignores_theta:
+                raise ValueError("a rotationally symmetric goal needs a success map with one point along theta, and "
+                                 "only it may have one")
+            if self.symmetry_order > 1 and self.success_map.half_extent[2] + abs(self.success_map.center[2]) \
+                    >= np.pi / self.symmetry_order:
+                raise ValueError(f"a success map spanning +-{np.rad2deg(self.success_map.half_extent[2]):.1f} deg "
+                                 f"overlaps its copies {360 / self.symmetry_order:g} deg away")
 
     def symmetry_turns(self) -> list[tuple[float, float, float]]:
         """The planar transforms ``S_k = (t_k, 2 pi k / n)``, ``k = 0..n-1``, of the object's symmetry, in O:

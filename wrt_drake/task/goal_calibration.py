@@ -25,6 +25,12 @@ A rotationally symmetric goal ignores ``etheta`` (``n = 2``). The result records
 report can show which points failed. The check points are necessary, not sufficient (the success region
 need not be convex); ``tests/test_goal_regions.py`` runs the bundled objects' goal sets at 0.9 of their
 check points in physics.
+
+**A success map** (:mod:`wrt_drake.task.success_map`) measures instead of inscribing: :func:`map_lattice`
+lays a lattice of ``N`` points per axis over the inscribed set's centre ``+- 3`` times its half-widths
+(:data:`MAP_SCALE`; x and y only for a rotationally symmetric goal), :func:`measure_outcomes` runs the oracle
+at each point, and :func:`~wrt_drake.task.success_map.success_map_from_outcomes` smooths the 0/1 outcomes into
+``P_s``.
 """
 
 from __future__ import annotations
@@ -36,9 +42,12 @@ from typing import Callable
 import numpy as np
 
 from wrt_drake.task.goal import SHAPE_EXPONENTS
+from wrt_drake.task.success_map import lattice_axes
 
 
 SHAPES = ("box", "ellipsoid", "diamond")
+#: A success map's lattice spans the inscribed goal set's centre +- this many times its half-widths.
+MAP_SCALE = 3.0
 
 
 @dataclass
@@ -148,3 +157,40 @@ def calibrate_tolerance(half_widths, succeeds: Callable[[np.ndarray], bool], sym
         say(f"shrink: {len(failed)} diamond point(s) fail; shrinking {''.join('xyt'[k] for k in sorted(mattering))}")
     holds = all(ok(e) for e in check_points(center, half, "diamond", symmetric))
     return Calibration(original, lower, upper, center, half, "diamond", holds, trials)
+
+
+def map_lattice(center, half_widths, symmetric: bool, points: int, scale: float = MAP_SCALE,
+                extent=None) -> list[np.ndarray]:
+    """The lattice a success map is measured on: ``points`` per axis spanning ``center +- scale *
+    half_widths`` (``(x_m, y_m, theta_rad)``; the inscribed goal set's centre and half-widths), or ``center +-
+    extent`` when given; one point along theta (at 0) when ``symmetric``."""
+    if points < 3:
+        raise ValueError(f"a success map needs at least 3 points per axis, got {points}")
+    half = scale * np.asarray(half_widths, dtype=float) if extent is None else np.asarray(extent, dtype=float)
+    if half.shape != (3,) or np.any(half <= 0) or not np.all(np.isfinite(half)):
+        raise ValueError(f"a success map's half-extent must be three positive numbers, got {half!r}")
+    center = np.asarray(center, dtype=float).copy()
+    counts = (points, points, 1 if symmetric else points)
+    if symmetric:
+        center[2] = 0.0
+    return lattice_axes(center, half, counts)
+
+
+def measure_outcomes(axes, succeeds: Callable[[np.ndarray], bool], known: dict | None = None,
+                     on_outcome=None) -> np.ndarray:
+    """The 0/1 outcome of ``succeeds(e)`` at every point ``e`` of the lattice ``axes``, in C order of the flat
+    index. ``known``: outcomes already measured, ``{flat index: 0 or 1}`` (a resumed run), not measured again;
+    ``on_outcome(flat_index, outcome)``, if given, is called after each new measurement."""
+    shape = tuple(len(a) for a in axes)
+    outcomes = np.zeros(int(np.prod(shape)))
+    known = dict(known or {})
+    for flat in range(len(outcomes)):
+        if flat in known:
+            outcomes[flat] = float(known[flat])
+            continue
+        index = np.unravel_index(flat, shape)
+        e = np.array([float(axes[k][index[k]]) for k in range(3)])
+        outcomes[flat] = 1.0 if succeeds(e) else 0.0
+        if on_outcome is not None:
+            on_outcome(flat, int(outcomes[flat]))
+    return outcomes.reshape(shape)

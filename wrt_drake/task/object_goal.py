@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from wrt_drake.objects.geometry import object_geometry
@@ -32,11 +34,25 @@ def goal_grasp_region(spec: ObjectSpec) -> GoalRegion:
     return _region(spec, spec.goal_grasp.tolerance)
 
 
-def goal_offset_region(spec: ObjectSpec) -> GoalRegion:
+#: The goal sets a scenario may choose (``decision.goal_set``): the measured success map where the object has
+#: one, else the inscribed region; or always the inscribed ``offset_tolerance`` region.
+GOAL_SETS = ("map", "inscribed")
+
+
+def goal_offset_region(spec: ObjectSpec, goal_set: str = "map") -> GoalRegion:
     """``W_G`` as a region of grasp displacements: where the object may sit relative to the pose the goal WRT
     is instantiated at and still end in ``G`` and be held (the goal grasp's ``offset_tolerance``, calibrated by
-    ``wrt-drake calibrate-goal``; ``G`` itself if it has none). The risk counts this region as success."""
-    return _region(spec, spec.goal_grasp.offset_tolerance or spec.goal_grasp.tolerance)
+    ``wrt-drake calibrate-goal``; ``G`` itself if it has none). The risk counts this region as success.
+
+    With ``goal_set="map"`` (default) and an object with a measured success map (``spec.success_map``,
+    ``wrt-drake calibrate-goal --map``), the region carries it and the risk counts each displacement's
+    measured probability of success instead (:mod:`wrt_drake.task.success_map`); ``"inscribed"`` leaves it out."""
+    if goal_set not in GOAL_SETS:
+        raise ValueError(f"goal_set must be one of {', '.join(GOAL_SETS)}, got {goal_set!r}")
+    region = _region(spec, spec.goal_grasp.offset_tolerance or spec.goal_grasp.tolerance)
+    if goal_set == "map" and spec.success_map is not None:
+        region = replace(region, success_map=spec.success_map)
+    return region
 
 
 def _region(spec: ObjectSpec, tolerance) -> GoalRegion:
