@@ -98,28 +98,31 @@ class SuccessMap:
                              f"got {e.shape[-1]}")
         out_shape = e.shape[:-1]
         e = e.reshape(-1, e.shape[-1])
+        values = self.values[..., 0] if dims == 2 else self.values
+        strides = np.array([int(np.prod(values.shape[k + 1:])) for k in range(dims)])
+        flat_values = values.ravel()
         inside = np.ones(len(e), dtype=bool)
-        base, frac = [], []
+        base = np.zeros(len(e), dtype=np.int64)
+        frac = []
         for k in range(dims):
-            n = self.values.shape[k]
+            n = values.shape[k]
             u = (e[:, k] - self.lower[k]) / self.spacing[k]
             inside &= (u >= -1e-9) & (u <= n - 1 + 1e-9)
-            u = np.clip(u, 0.0, n - 1)
-            i = np.minimum(np.floor(u).astype(int), n - 2)
-            base.append(i)
+            np.clip(u, 0.0, n - 1, out=u)
+            i = np.minimum(u.astype(np.int64), n - 2)
+            base += i * strides[k]
             frac.append(u - i)
         result = np.zeros(len(e))
         for corner in range(1 << dims):
-            weight = np.ones(len(e))
-            index = []
+            weight, offset = None, 0
             for k in range(dims):
                 bit = (corner >> k) & 1
-                weight = weight * (frac[k] if bit else 1.0 - frac[k])
-                index.append(base[k] + bit)
-            if dims == 2:
-                index.append(np.zeros(len(e), dtype=int))
-            result += weight * self.values[tuple(index)]
-        return np.where(inside, result, 0.0).reshape(out_shape)
+                factor = frac[k] if bit else 1.0 - frac[k]
+                weight = factor if weight is None else weight * factor
+                offset += bit * int(strides[k])
+            result += weight * flat_values[base + offset]
+        result[~inside] = 0.0
+        return result.reshape(out_shape)
 
 
 def lattice_axes(center, half_extent, points) -> list[np.ndarray]:
