@@ -70,12 +70,12 @@ def test_a_bad_map_is_refused(values, problem):
 
 
 def test_smoothing_averages_a_point_with_its_face_neighbours():
-    """``(2 s_i + sum_j s_j) / (2 + count)``: counted by hand on a 3 x 3 x 3 lattice with one success."""
+    """``(6 s_i + sum_j s_j) / (6 + count)``: counted by hand on a 3 x 3 x 3 lattice with one success."""
     outcomes = np.zeros((3, 3, 3))
     outcomes[1, 1, 1] = 1.0
     smoothed = smooth_outcomes(outcomes)
-    assert smoothed[1, 1, 1] == pytest.approx(2.0 / 8.0)      # itself, six failing neighbours
-    assert smoothed[0, 1, 1] == pytest.approx(1.0 / 7.0)      # a face centre: five neighbours, one succeeds
+    assert smoothed[1, 1, 1] == pytest.approx(6.0 / 12.0)     # itself, six failing neighbours
+    assert smoothed[0, 1, 1] == pytest.approx(1.0 / 11.0)     # a face centre: five neighbours, one succeeds
     assert smoothed[0, 0, 1] == pytest.approx(0.0)            # an edge: no successful neighbour
     assert np.all(smooth_outcomes(np.ones((4, 3, 5))) == 1.0)
     assert np.all(smooth_outcomes(np.zeros((4, 3, 5))) == 0.0)

@@ -35,7 +35,7 @@ from wrt_drake.cache import atomic_write_text
 from wrt_drake.objects.goal_map import goal_map_path, save_goal_map
 from wrt_drake.task.goal_calibration import MAP_SCALE, calibrate_tolerance, map_lattice, measure_outcomes
 from wrt_drake.task.object_goal import goal_offset_region
-from wrt_drake.task.success_map import success_map_from_outcomes
+from wrt_drake.task.success_map import SELF_WEIGHT, success_map_from_outcomes
 
 #: New outcomes between two saves of the partial file of ``--map``.
 CHECKPOINT_EVERY = 20
@@ -138,7 +138,7 @@ def measure_map(args, scenario, spec) -> int:
         bar.close()
     info = {"object": spec.name, "robot": scenario.robot, "points": [len(a) for a in axes],
             "extent": "given" if extent is not None else f"inscribed centre +- {MAP_SCALE:g} half-widths",
-            "smoothing": "neighbour average (2 s_i + sum of face neighbours) / (2 + their count)"}
+            "smoothing": f"neighbour average ({SELF_WEIGHT:g} s_i + sum of face neighbours) / ({SELF_WEIGHT:g} + their count)"}
     success_map = success_map_from_outcomes(axes, outcomes, info)
     save_goal_map(out, success_map)
     if partial.exists():

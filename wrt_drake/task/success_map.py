@@ -17,11 +17,15 @@ lattice points around ``e``; it is 0 outside the lattice's box. A rotationally s
 
 How the lattice values are measured (``wrt-drake calibrate-goal --map``, :func:`smooth_outcomes`): the goal
 WRT is run in physics at every lattice point, giving outcomes ``s_i`` in {0, 1}; the map holds their
-neighbour average ``P_i = (2 s_i + sum_{j ~ i} s_j) / (2 + |{j ~ i}|)`` over the face neighbours ``j`` of
-``i`` on the lattice (up to 6; fewer on its faces). A lattice a few millimetres apart cannot say where
-between two points of different outcome the boundary lies; the average makes the points next to it
-uncertain instead of certain, and one point whose outcome differs from all six neighbours counts for a quarter
-of a certainty. An interior of successes stays at 1, an exterior of failures at 0.
+neighbour average ``P_i = (6 s_i + sum_{j ~ i} s_j) / (6 + |{j ~ i}|)`` over the face neighbours ``j`` of
+``i`` on the lattice (up to 6; fewer on its faces): a point's own outcome weighs as much as all its
+neighbours together. A lattice a few millimetres apart cannot say where between two points of different
+outcome the boundary lies; the average makes the points next to it less than certain (a success with two
+failing neighbours: 10/12), and one point whose outcome differs from all six neighbours (a physics
+outlier) counts for one half. An interior of successes stays at 1, an exterior of failures at 0; trilinear
+interpolation then ramps across the cells the boundary crosses. (A self-weight of 2 made the pitcher's
+``P_s(0)`` 0.92, and so the risk of a belief on one cell about 0.08: the threshold of 0.1 out of reach for
+any spread at all; 6 gives 0.95.)
 
 This module imports only numpy.
 """
@@ -32,8 +36,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-#: Face-neighbour weight of a point's own outcome in :func:`smooth_outcomes` (its neighbours weigh 1 each).
-SELF_WEIGHT = 2.0
+#: The weight of a point's own outcome in :func:`smooth_outcomes` (each face neighbour's weighs 1).
+SELF_WEIGHT = 6.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -135,8 +139,8 @@ def lattice_axes(center, half_extent, points) -> list[np.ndarray]:
 
 
 def smooth_outcomes(outcomes: np.ndarray) -> np.ndarray:
-    """The neighbour average of the 0/1 lattice ``outcomes`` (module docstring): ``(2 s_i + sum_j s_j) /
-    (2 + count_j)`` over the face neighbours ``j`` of ``i`` inside the lattice."""
+    """The neighbour average of the 0/1 lattice ``outcomes`` (module docstring): ``(6 s_i + sum_j s_j) /
+    (6 + count_j)`` over the face neighbours ``j`` of ``i`` inside the lattice (6: :data:`SELF_WEIGHT`)."""
     s = np.asarray(outcomes, dtype=float)
     total = SELF_WEIGHT * s
     count = np.full(s.shape, SELF_WEIGHT)
