@@ -13,7 +13,7 @@ from wrt_drake.objects.spec import ObjectSpecError, load_object, object_dir
 from wrt_drake.planning.risk import goal_fraction, risk
 from wrt_drake.task.goal_calibration import map_lattice, measure_outcomes
 from wrt_drake.task.object_goal import goal_offset_region
-from wrt_drake.task.success_map import SuccessMap, lattice_axes, smooth_outcomes, success_map_from_outcomes
+from wrt_drake.objects.success_map import SuccessMap, lattice_axes, smooth_outcomes, success_map_from_outcomes
 
 THETA_20 = float(np.deg2rad(20.0))
 

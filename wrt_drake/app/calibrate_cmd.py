@@ -10,7 +10,7 @@ The oracle runs the goal WRT in simulation, instantiated at the nominal pose ``w
 at ``w`` with ``X_WO(w) = X_WO(w_hat) X_err^-1``: the hand then meets the object displaced by exactly
 ``X_err = (ex, ey, etheta)`` from the goal grasp (:mod:`wrt_drake.task.goal_calibration`).
 
-With ``--map`` it measures the object's success map ``P_s`` instead (:mod:`wrt_drake.task.success_map`): the
+With ``--map`` it measures the object's success map ``P_s`` instead (:mod:`wrt_drake.objects.success_map`): the
 oracle at every point of a lattice of ``--points`` per axis over the inscribed set's centre ``+- 3`` times its
 half-widths (or ``--extent``), smoothed into probabilities, written atomically to ``goal_maps/NAME.npz`` beside
 the object file's folder (or ``--out``), where the object's definition picks it up
@@ -35,7 +35,7 @@ from wrt_drake.cache import atomic_write_text
 from wrt_drake.objects.goal_map import goal_map_path, save_goal_map
 from wrt_drake.task.goal_calibration import MAP_SCALE, calibrate_tolerance, map_lattice, measure_outcomes
 from wrt_drake.task.object_goal import goal_offset_region
-from wrt_drake.task.success_map import SELF_WEIGHT, success_map_from_outcomes
+from wrt_drake.objects.success_map import SELF_WEIGHT, success_map_from_outcomes
 
 #: New outcomes between two saves of the partial file of ``--map``.
 CHECKPOINT_EVERY = 20

@@ -1,6 +1,6 @@
 """An object's measured success map: the file ``goal_maps/NAME.npz`` beside its object file's folder.
 
-``wrt-drake calibrate-goal --map`` measures ``P_s`` (:mod:`wrt_drake.task.success_map`) in physics and writes it
+``wrt-drake calibrate-goal --map`` measures ``P_s`` (:mod:`wrt_drake.objects.success_map`) in physics and writes it
 here; :func:`~wrt_drake.objects.spec.load_object` reads it into ``ObjectSpec.success_map``, and the object's
 goal set ``W_G`` (:func:`~wrt_drake.task.object_goal.goal_offset_region`) carries it, so the risk counts each
 displacement's measured probability of success instead of the inscribed ``offset_tolerance`` region. For the
@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from wrt_drake.cache import atomic_write_bytes
-from wrt_drake.task.success_map import SuccessMap
+from wrt_drake.objects.success_map import SuccessMap
 
 GOAL_MAP_DIR_NAME = "goal_maps"
 ARRAYS = ("values", "outcomes", "lower", "spacing", "info")

@@ -61,7 +61,7 @@ import yaml
 from wrt_drake import poses, resources
 from wrt_drake.objects.goal_map import GoalMapError, goal_map_path, load_goal_map
 from wrt_drake.objects.motion import ObjectMotion, motion_path
-from wrt_drake.task.success_map import SuccessMap
+from wrt_drake.objects.success_map import SuccessMap
 from wrt_drake.typed_yaml import (
     ConfigError,
     FiniteFloat,

@@ -29,7 +29,7 @@ the risk counts it as failure,
 The lookahead search values WRTs on the window part alone; ``r + (1 - r) rho`` is increasing in ``rho``, so
 its choice is the same.
 
-A goal region with a measured success map ``P_s`` (:mod:`wrt_drake.task.success_map`) replaces the 0/1
+A goal region with a measured success map ``P_s`` (:mod:`wrt_drake.objects.success_map`) replaces the 0/1
 indicator of ``W_G`` by the probability that the goal grasp succeeds at each displacement:
 
 ``rho(tau*(w_hat), b) = 1 - sum_w b(w) (1 / |w|) int_w P_s(e(w', w_hat)) dw'``,

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from wrt_drake import poses
-from wrt_drake.task.success_map import SuccessMap
+from wrt_drake.objects.success_map import SuccessMap
 
 MAX_TILT_RAD = np.deg2rad(20.0)
 MAX_DZ_M = 0.03
@@ -35,7 +35,7 @@ class GoalRegion:
     ``diamond`` is ``sum_k u_k <= 1`` (over x, y and, unless ``symmetric``, theta). ``symmetry_order`` ``n``
     and ``symmetry_axis_xy`` ``a``: the object's discrete symmetry (module docstring; 1: none).
 
-    ``success_map``: the measured ``P_s(e)`` of :mod:`wrt_drake.task.success_map` (None: none). With one, the
+    ``success_map``: the measured ``P_s(e)`` of :mod:`wrt_drake.objects.success_map` (None: none). With one, the
     risk (:func:`wrt_drake.planning.risk.goal_fraction`) counts a displacement ``e`` as a success with
     probability ``P_s(e)`` instead of by the shape above; the shape still judges :func:`in_goal_region`'s
     callers and stays the inscribed set the map's 1s surround."""

@@ -26,10 +26,10 @@ report can show which points failed. The check points are necessary, not suffici
 need not be convex); ``tests/test_goal_regions.py`` runs the bundled objects' goal sets at 0.9 of their
 check points in physics.
 
-**A success map** (:mod:`wrt_drake.task.success_map`) measures instead of inscribing: :func:`map_lattice`
+**A success map** (:mod:`wrt_drake.objects.success_map`) measures instead of inscribing: :func:`map_lattice`
 lays a lattice of ``N`` points per axis over the inscribed set's centre ``+- 3`` times its half-widths
 (:data:`MAP_SCALE`; x and y only for a rotationally symmetric goal), :func:`measure_outcomes` runs the oracle
-at each point, and :func:`~wrt_drake.task.success_map.success_map_from_outcomes` smooths the 0/1 outcomes into
+at each point, and :func:`~wrt_drake.objects.success_map.success_map_from_outcomes` smooths the 0/1 outcomes into
 ``P_s``.
 """
 
@@ -42,7 +42,7 @@ from typing import Callable
 import numpy as np
 
 from wrt_drake.task.goal import SHAPE_EXPONENTS
-from wrt_drake.task.success_map import lattice_axes
+from wrt_drake.objects.success_map import lattice_axes
 
 
 SHAPES = ("box", "ellipsoid", "diamond")

@@ -46,7 +46,7 @@ def goal_offset_region(spec: ObjectSpec, goal_set: str = "map") -> GoalRegion:
 
     With ``goal_set="map"`` (default) and an object with a measured success map (``spec.success_map``,
     ``wrt-drake calibrate-goal --map``), the region carries it and the risk counts each displacement's
-    measured probability of success instead (:mod:`wrt_drake.task.success_map`); ``"inscribed"`` leaves it out."""
+    measured probability of success instead (:mod:`wrt_drake.objects.success_map`); ``"inscribed"`` leaves it out."""
     if goal_set not in GOAL_SETS:
         raise ValueError(f"goal_set must be one of {', '.join(GOAL_SETS)}, got {goal_set!r}")
     region = _region(spec, spec.goal_grasp.offset_tolerance or spec.goal_grasp.tolerance)
