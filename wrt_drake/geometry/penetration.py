@@ -179,7 +179,9 @@ def _max_penetration_kernel(pts, start, end, cstart, cend, centre, radius, roots
     return out
 
 
-def _check_axes(xs, ys, thetas):
+def check_axes(xs, ys, thetas):
+    """The pose grid's axes as contiguous float64 vectors; xs and ys must be strictly increasing (the point
+    culling of :func:`points_near_grid` reads their ends as the rectangle's)."""
     xs, ys, thetas = (np.ascontiguousarray(a, dtype=np.float64).ravel() for a in (xs, ys, thetas))
     for name, a in (("xs", xs), ("ys", ys)):
         if len(a) > 1 and np.any(np.diff(a) <= 0):
@@ -196,27 +198,38 @@ def _culling_region(sdf: SignedDistanceGrid):
 def candidate_points(points_W: np.ndarray, xs: np.ndarray, ys: np.ndarray, sdf: SignedDistanceGrid):
     """The points_W that can penetrate the object at some pose with x in [xs[0], xs[-1]] and y in
     [ys[0], ys[-1]]: within the z range of the negative region and its xy radius of that rectangle."""
-    pts = np.asarray(points_W, dtype=np.float64).reshape(-1, 3)
     box, rxy = _culling_region(sdf)
-    keep = (pts[:, 2] >= box[2]) & (pts[:, 2] <= box[5])
+    return points_near_grid(np.asarray(points_W, dtype=np.float64).reshape(-1, 3), xs, ys, box[2], box[5], rxy)
+
+
+def points_near_grid(pts: np.ndarray, xs: np.ndarray, ys: np.ndarray, z_low: float, z_high: float,
+                     reach: float) -> np.ndarray:
+    """The points ``pts`` (N, 3) with z in ``[z_low, z_high]`` and within ``reach`` (xy) of the rectangle
+    ``[xs[0], xs[-1]] x [ys[0], ys[-1]]``: those that can reach a region of the object frame lying in that z
+    range and within ``reach`` of its z axis, at some pose of the grid."""
+    keep = (pts[:, 2] >= z_low) & (pts[:, 2] <= z_high)
     if len(xs) and len(ys):
         dx = np.maximum(0.0, np.maximum(xs[0] - pts[:, 0], pts[:, 0] - xs[-1]))
         dy = np.maximum(0.0, np.maximum(ys[0] - pts[:, 1], pts[:, 1] - ys[-1]))
-        keep &= dx * dx + dy * dy <= rxy * rxy
+        keep &= dx * dx + dy * dy <= reach * reach
     return np.ascontiguousarray(pts[keep])
+
+
+def active_mask(active: np.ndarray | None, shape: tuple) -> tuple[np.ndarray, bool]:
+    """``(mask, use_active)`` for the kernels: the cells to search, or a dummy mask and False for all."""
+    if active is None:
+        return np.ones((1, 1, 1), dtype=np.bool_), False
+    mask = np.ascontiguousarray(active, dtype=np.bool_)
+    if mask.shape != shape:
+        raise ValueError(f"active has shape {mask.shape}, expected {shape}")
+    return mask, True
 
 
 def _search(kernel, points_W, xs, ys, thetas, sdf, active, cap, leaf) -> np.ndarray:
     """Checks, point culling and the octree, then ``kernel`` (see :func:`max_penetration`)."""
-    xs, ys, thetas = _check_axes(xs, ys, thetas)
+    xs, ys, thetas = check_axes(xs, ys, thetas)
     shape = (len(xs), len(ys), len(thetas))
-    if active is None:
-        mask, use_active = np.ones((1, 1, 1), dtype=np.bool_), False
-    else:
-        mask = np.ascontiguousarray(active, dtype=np.bool_)
-        if mask.shape != shape:
-            raise ValueError(f"active has shape {mask.shape}, expected {shape}")
-        use_active = True
+    mask, use_active = active_mask(active, shape)
     out = np.zeros(shape)
     pts = candidate_points(points_W, xs, ys, sdf)
     if len(pts) == 0 or 0 in shape:

@@ -42,6 +42,7 @@ import numba as nb
 import numpy as np
 
 from wrt_drake.cache import atomic_write_bytes, cache_key, cache_path, computing
+from wrt_drake.geometry.penetration import active_mask, check_axes, points_near_grid
 from wrt_drake.geometry.point_tree import build_point_tree
 from wrt_drake.geometry.sdf import SignedDistanceGrid
 
@@ -215,39 +216,26 @@ def _count_kernel(pts, start, end, cstart, cend, centre, radius, roots, xs, ys, 
     return out
 
 
-def _check_axes(xs, ys, thetas):
-    return tuple(np.ascontiguousarray(a, dtype=np.float64).ravel() for a in (xs, ys, thetas))
-
-
 def thin_core_samples(points_W: np.ndarray, xs: np.ndarray, ys: np.ndarray, thetas: np.ndarray, cores: ThinCores,
                       active: np.ndarray | None = None, cap: int | None = None,
                       leaf: float = DEFAULT_LEAF_M) -> np.ndarray:
     """n_C (nx, ny, nt) int: per pose (xs[i], ys[j], thetas[k]) the number of points_W (N, 3) whose object-frame
     point R(-theta) (p - (x, y, 0)) lies in the core C (module docstring). ``active`` (nx, ny, nt) bool: cells
     where it is False are skipped (0); ``cap``: a cell stops counting at ``cap`` (its value is then ``cap``)."""
-    xs, ys, thetas = _check_axes(xs, ys, thetas)
+    xs, ys, thetas = check_axes(xs, ys, thetas)
     shape = (len(xs), len(ys), len(thetas))
     out = np.zeros(shape, dtype=np.int64)
     pts = np.asarray(points_W, dtype=np.float64).reshape(-1, 3)
     if cores.empty or len(pts) == 0 or 0 in shape:
         return out
-    if active is None:
-        mask, use_active = np.ones((1, 1, 1), dtype=np.bool_), False
-    else:
-        mask = np.ascontiguousarray(active, dtype=np.bool_)
-        if mask.shape != shape:
-            raise ValueError(f"active has shape {mask.shape}, expected {shape}")
-        use_active = True
-        if not mask.any():
-            return out
+    mask, use_active = active_mask(active, shape)
+    if use_active and not mask.any():
+        return out
     box = cores.box()
     # Only points that can reach the box at some pose of the grid: its z range, and within its xy reach of
     # the grid's (x, y) rectangle.
     reach = float(np.max(np.hypot(box[[0, 3, 0, 3]], box[[1, 1, 4, 4]])))
-    dx = np.maximum(0.0, np.maximum(xs[0] - pts[:, 0], pts[:, 0] - xs[-1]))
-    dy = np.maximum(0.0, np.maximum(ys[0] - pts[:, 1], pts[:, 1] - ys[-1]))
-    keep = (pts[:, 2] >= box[2]) & (pts[:, 2] <= box[5]) & (dx * dx + dy * dy <= reach * reach)
-    pts = np.ascontiguousarray(pts[keep])
+    pts = points_near_grid(pts, xs, ys, box[2], box[5], reach)
     if len(pts) == 0:
         return out
     tree = build_point_tree(pts, leaf)
