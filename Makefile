@@ -26,9 +26,9 @@ demo: $(STAMP)
 TEST_WORKERS ?= auto
 PYTEST_PARALLEL := -n $(TEST_WORKERS) --dist loadgroup --no-loadscope-reorder
 
-## test: the whole test suite (what CI runs).
+## test: the whole test suite (what CI runs), listing its 25 slowest tests at the end.
 test: $(STAMP)
-	$(VENV)/bin/python -m pytest -q $(PYTEST_PARALLEL)
+	$(VENV)/bin/python -m pytest -q $(PYTEST_PARALLEL) --durations=25
 
 ## test-fast: everything but the tests marked slow (closed-loop episodes, Drake runs per object, the notebook,
 ## the Dask cluster, LCM loopback episodes, and anything over about 5 s), for the everyday loop.
