@@ -202,3 +202,20 @@ def test_simulate_refuses_a_hardware_scenario_naming_the_command_to_use(capsys):
     assert cli_main(["simulate", "--scenario", "hardware_floating_can"]) == 2
     err = capsys.readouterr().err
     assert "the scenario says hardware: true" in err and "use `wrt-drake run`" in err
+
+
+def test_a_runner_no_longer_used_is_freed_with_its_station():
+    """The simulator holds the runner's monitor; a monitor holding the runner strongly made a cycle through
+    C++ that Python's collector cannot see, so every station built in a process stayed alive (about 10 MB
+    each: a success map of 729 grasps grew to 7 GB)."""
+    import gc
+    import weakref
+
+    runner = StationRunner(_scenario("floating", "can"))
+    result = runner.execute(runner.station.goal_wrt(), runner.station.X_WO_nominal, lift=False)
+    assert result.observation is not None and result.observation.contacts, "the goal WRT touches the can"
+    runner_ref, station_ref = weakref.ref(runner), weakref.ref(runner.station)
+    del runner, result
+    gc.collect()
+    assert runner_ref() is None
+    assert station_ref() is None

@@ -22,6 +22,7 @@ a grasp: the arm did not lift, no finger closed on anything, or nothing was felt
 from __future__ import annotations
 
 import time
+import weakref
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -203,7 +204,10 @@ class StationRunner:
                 self.object_trace.append((root_context.get_time(), self.X_WO()))
                 return EventStatus.DidNothing()
             self._monitors.append(trace)
-        simulator.set_monitor(self._monitor)
+        # The simulator (C++) holds its monitor; a bound method would hold this runner, and the runner the
+        # simulator: a cycle through C++ that Python's collector cannot see, which kept every station built
+        # in a process alive (about 10 MB each). The monitor holds the runner weakly instead.
+        simulator.set_monitor(_weak_monitor(weakref.ref(self)))
         simulator.Initialize()
         #: What the runner advances: Drake's Simulator, or the station's wrapper around it (the loopback's
         #: lockstep, which then calls the monitor after each tick of both sides).
@@ -340,3 +344,11 @@ def execute_wrt(scenario: Scenario, wrt: WorldRelativeTrajectory | None = None,
     wrt = wrt or runner.station.goal_wrt()
     X_WO = runner.station.X_WO_nominal if X_WO_assumed is None else X_WO_assumed
     return runner.execute(wrt, X_WO, lift=lift)
+
+
+def _weak_monitor(runner_ref):
+    """A simulator monitor that calls ``runner._monitor`` while the runner lives (see ``StationRunner``)."""
+    def monitor(root_context) -> EventStatus:
+        runner = runner_ref()
+        return runner._monitor(root_context) if runner is not None else EventStatus.DidNothing()
+    return monitor
