@@ -56,3 +56,27 @@ wrts:
     waypoints:
       - {xyz_m: [0, 0, 0.39], rpy_deg: [180, 0, 180]}
       - {xyz_m: [0, 0, 0.23], rpy_deg: [180, 0, 180]}
+  # A WAM-only fingertip probe of the -x slanted face, the pitcher's handle probes' kind: the hand palm down
+  # (which the wrist reaches at any turn, like the top touch) with the fingers open (preshape 0) and spread 0,
+  # so the fingertips of F1 and F2, 5 cm apart, lead the palm axis by 16.6 cm along the motion and the palm
+  # trails 12 cm behind the face, clear of the prism. The palm touch of this face (slant_touch_minus_x) reaches
+  # 81 % of the high prior (94 % with the hand turned about its approach: no palm-first touch of it reaches the
+  # cell 10 cm nearer the base, turned 0) and turned the prism by 10-24 deg when the belief was off, the fingers
+  # closing round it from the palm's contact at a corner of the face.
+  - name: wam_slant_fingertips
+    kind: info
+    robots: [wam]
+    description: >-
+      WAM only: the fingertips of F1 and F2 (open, spread 0, 5 cm apart along the face) move along the -x
+      slanted face's inward normal (0.866, 0.5) onto the face about 0.09 m above the table, from 3 cm before
+      it, ending 4 cm past it; then the fingers curl down, clear of the table. Informs the displacement
+      along that normal (y with x, which the goal's tolerance is tightest on together) and, from which
+      fingertip meets the face first and where, its turn; a fingertip landing on the top on the way down
+      (the prism nearer the arm) tells where the top is. The hand descends behind the face from 0.45 m, the
+      fingertips passing 10 cm or more above the prism's top.
+    spread_deg: 0
+    preshape_deg: 0
+    waypoints:
+      - {xyz_m: [-0.186, -0.098, 0.45], rpy_deg: [180, 0, -60]}
+      - {xyz_m: [-0.186, -0.098, 0.20], rpy_deg: [180, 0, -60]}
+      - {xyz_m: [-0.1254, -0.063, 0.20], rpy_deg: [180, 0, -60]}
