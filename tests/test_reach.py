@@ -20,15 +20,6 @@ from wrt_drake.task.wrt_library import wrt_set
 
 #: The quadrature the reach goals are judged on (cells per axis over +-3 sigma).
 POINTS = (3, 3, 5)
-#: Information WRTs reachable over >= 95 % where fewer than two are (docs/results.md): the toblerone keeps one
-#: top touch; its slant_touch_minus_x reaches 81 % (the turn +36 deg out of the wrist's reach). Tried: the same
-#: touch with the hand turned half a turn about its approach, from 0.25 m, reached 93.8 % (with the prism 10 cm
-#: nearer the base, turned 0, 6 % of the mass, no height works) and moved the prism <= 1.8 mm and 2.3 deg at
-#: three poses in physics, but its seed-9201 sample went 1 of 3 against 3 of 3 (it turned the prism 10-13 deg in
-#: four of six uses when the belief was off, as slant_touch_minus_x does), so it was not kept; touched along +x it
-#: reached 97.8 % but turned the prism by 12-14 deg even at the true pose. Issue 15 asks two for every object:
-#: this one is still open.
-FEWER_INFORMATIVE = {"toblerone": 1}
 #: Issue 15's goal: the goal WRT reachable over this fraction of the high prior's mass (the pitcher excepted).
 GOAL_MASS = 0.99
 #: Goal WRTs still short of GOAL_MASS at the default mount, with the mass they do reach (measured 98.8 % each
@@ -44,6 +35,7 @@ GOAL_SHORT = {"giant_tea_cup": 0.985, "spray_bottle": 0.985, "power_drill": 0.98
 FLOATING_SETS = {
     "cup": ["goal", "side_touch_minus_y", "side_touch_plus_y"],
     "spray_bottle": ["goal", "side_touch_minus_y", "side_touch_plus_y", "front_touch_plus_x"],
+    "toblerone": ["goal", "slant_touch_minus_x", "slant_touch_plus_x", "flat_touch_plus_y"],
 }
 
 
@@ -103,12 +95,15 @@ def test_the_wam_only_touches_leave_the_floating_hands_set_as_it_was(name):
 @pytest.mark.parametrize("name", list_objects())
 def test_the_wam_reaches_the_goal_and_two_information_wrts(name):
     """At the default mount, over the high-uncertainty prior (5 cm, 30 deg; quadrature POINTS): at least two
-    information WRTs over >= 95 % of the mass (fewer for FEWER_INFORMATIVE), and the goal WRT over >= 99 % (less
+    information WRTs over >= 95 % of the mass, and the goal WRT over >= 99 % (less
     for GOAL_SHORT; the pitcher excepted: its handle turned away is what re-orientation is for). The side grasps reach it with their
     WAM-only approaches (``goal_grasp.wam_approach``: e.g. the can's straight down to 3 cm back and 3 cm up,
     then 45 deg to the grasp), the cooler with the base 2 cm above the table top (its lift at the far cells).
     The spray bottle's second and the cup's two informative WRTs are WAM-only touches from the robot's side of
-    the table (``robots: [wam]``)."""
+    the table (``robots: [wam]``), the toblerone's second a WAM-only fingertip probe of its slanted face toward
+    the arm (the palm touch of that face, slant_touch_minus_x, reaches 81 %: the turn +36 deg is out of the
+    wrist's reach, and with the hand turned about its approach no palm-first touch of the face reaches the
+    prism 10 cm nearer the base, turned 0)."""
     scenario = Scenario(robot="wam", object=name)
     rows = reach_report(make_kinematics(scenario), wrt_set(load_object(name), robot="wam"), np.zeros(3),
                         {"high": scenario.belief.sigma("high")}, 3.0, scenario.execution.lift_height_m,
@@ -120,7 +115,7 @@ def test_the_wam_reaches_the_goal_and_two_information_wrts(name):
         assert 0.5 < goal.mass["high"] < 0.99, mass
     else:
         assert goal.mass["high"] >= GOAL_SHORT.get(name, GOAL_MASS), mass
-    assert len(informative) >= FEWER_INFORMATIVE.get(name, 2), mass
+    assert len(informative) >= 2, mass
 
 
 @pytest.mark.slow

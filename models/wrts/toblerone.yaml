@@ -61,8 +61,10 @@ wrts:
   # so the fingertips of F1 and F2, 5 cm apart, lead the palm axis by 16.6 cm along the motion and the palm
   # trails 12 cm behind the face, clear of the prism. The palm touch of this face (slant_touch_minus_x) reaches
   # 81 % of the high prior (94 % with the hand turned about its approach: no palm-first touch of it reaches the
-  # cell 10 cm nearer the base, turned 0) and turned the prism by 10-24 deg when the belief was off, the fingers
-  # closing round it from the palm's contact at a corner of the face.
+  # cell 10 cm nearer the base, turned 0), and the fingers closing round the prism after its palm contact turned
+  # it by 12-43 deg in five of its nine uses in a six-episode WAM sample (seed 9301, high uncertainty). Why 9 cm
+  # up: at 7 cm the fingers curling down after the touch reach the table (a contact the estimator would read as
+  # the prism's), and the lower on the 21 cm prism the push, the less it tips it.
   - name: wam_slant_fingertips
     kind: info
     robots: [wam]
@@ -70,8 +72,8 @@ wrts:
       WAM only: the fingertips of F1 and F2 (open, spread 0, 5 cm apart along the face) move along the -x
       slanted face's inward normal (0.866, 0.5) onto the face about 0.09 m above the table, from 3 cm before
       it, ending 4 cm past it; then the fingers curl down, clear of the table. Informs the displacement
-      along that normal (y with x, which the goal's tolerance is tightest on together) and, from which
-      fingertip meets the face first and where, its turn; a fingertip landing on the top on the way down
+      along that normal (mostly x, the goal's tightest tolerance, with y) and, from which fingertip meets
+      the face first and where, its turn; a fingertip landing on the top on the way down
       (the prism nearer the arm) tells where the top is. The hand descends behind the face from 0.45 m, the
       fingertips passing 10 cm or more above the prism's top.
     spread_deg: 0
