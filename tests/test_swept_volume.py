@@ -5,8 +5,10 @@ import pytest
 from scipy.spatial import cKDTree
 
 from wrt_drake import poses
-from wrt_drake.geometry.hand_points import swept_points
-from wrt_drake.geometry.swept_volume import _step_bounds, region_swept_points, resample_path
+from wrt_drake.geometry import swept_volume
+from wrt_drake.geometry.hand_points import HAND_LINKS, hand_link_poses, swept_points
+from wrt_drake.geometry.swept_volume import (_step_bounds, region_swept_points, resample_path, slerp_segment,
+                                             swept_link_poses)
 
 
 def _path():
@@ -50,3 +52,77 @@ def test_region_sweep_matches_the_full_sweep_inside_the_region():
     assert gap_full_to_region.max() <= tolerance
     gap_region_to_full, _ = cKDTree(full).query(region)
     assert gap_region_to_full.max() <= tolerance
+
+
+def _resample_path_one_slerp_per_piece(X_WH_path, hand_q_path, max_step):
+    """The resampling as it was before :func:`slerp_segment`: :func:`poses.slerp_rotation` for every piece."""
+    steps = _step_bounds(X_WH_path, hand_q_path)
+    X_out, q_out = [X_WH_path[0]], [hand_q_path[0]]
+    travelled = 0.0
+    for k in range(1, len(X_WH_path)):
+        travelled += steps[k - 1]
+        if k < len(X_WH_path) - 1 and travelled + steps[k] <= max_step:
+            continue
+        pieces = max(1, int(np.ceil(steps[k - 1] / max_step))) if steps[k - 1] > max_step else 1
+        X0, X1, q0, q1 = X_WH_path[k - 1], X_WH_path[k], hand_q_path[k - 1], hand_q_path[k]
+        for m in range(1, pieces):
+            t = m / pieces
+            X = np.eye(4)
+            X[:3, :3] = poses.slerp_rotation(X0[:3, :3], X1[:3, :3], t)
+            X[:3, 3] = (1.0 - t) * X0[:3, 3] + t * X1[:3, 3]
+            X_out.append(X)
+            q_out.append((1.0 - t) * q0 + t * q1)
+        X_out.append(X1)
+        q_out.append(q1)
+        travelled = 0.0
+    return np.stack(X_out), np.stack(q_out)
+
+
+@pytest.mark.parametrize("R1", [poses.rotation_rpy(0.3, -0.7, 1.1),         # a generic turn
+                                poses.rotation_rpy(0.0, 0.0, 1e-10),       # below 1e-9 rad: R0 itself
+                                poses.rotation_rpy(np.pi, 0.0, 0.0)])       # a half turn: axis from eigh
+def test_a_segment_slerp_is_bit_for_bit_the_one_at_a_time_slerp(R1):
+    R0 = poses.rotation_rpy(0.2, 0.1, -0.4)
+    R1 = R0 @ R1
+    fractions = [m / 7 for m in range(1, 7)]
+    for s, R in zip(fractions, slerp_segment(R0, R1, fractions)):
+        assert np.array_equal(R, poses.slerp_rotation(R0, R1, s))
+    assert slerp_segment(R0, R1, []) == []
+
+
+def test_resampling_is_bit_for_bit_the_one_slerp_per_piece_resampling():
+    X, q = _path()
+    q = q + np.linspace(0.0, 1.2, len(q))[:, None]          # fingers closing too
+    for step in (0.002, 0.004, 0.01):
+        Xr, qr = resample_path(X, q, step)
+        Xo, qo = _resample_path_one_slerp_per_piece(X, q, step)
+        assert np.array_equal(Xr, Xo) and np.array_equal(qr, qo)
+
+
+def test_link_poses_are_reused_only_for_the_same_path_links_and_step():
+    swept_volume._link_pose_memo.clear()
+    X, q = _path()
+    first = swept_link_poses(X, q, HAND_LINKS, 0.004)
+    assert swept_link_poses(X.copy(), q.copy(), HAND_LINKS, 0.004) is first      # the same bytes: reused
+    assert not first.flags.writeable
+    Xr, qr = resample_path(X, q, 0.004)
+    X_HB = hand_link_poses(qr)
+    assert np.array_equal(first, np.stack([Xr @ X_HB[name] for name in HAND_LINKS], axis=1))
+    moved = X.copy()
+    moved[-1, 0, 3] += 1e-9                                  # a changed path, links or step is a new entry
+    variants = [swept_link_poses(moved, q, HAND_LINKS, 0.004), swept_link_poses(X, q, HAND_LINKS[:3], 0.004),
+                swept_link_poses(X, q, HAND_LINKS, 0.003), swept_link_poses(X, q + 1e-9, HAND_LINKS, 0.004)]
+    assert all(v is not first for v in variants)
+    assert variants[0][-1, 0, 0, 3] == first[-1, 0, 0, 3] + 1e-9
+    assert variants[1].shape[1] == 3 and variants[2].shape[0] > first.shape[0]
+
+
+def test_the_link_pose_memo_keeps_only_the_last_few_paths():
+    swept_volume._link_pose_memo.clear()
+    X, q = _path()
+    first = swept_link_poses(X, q, HAND_LINKS, 0.004)
+    for k in range(swept_volume.LINK_POSE_MEMO_SIZE):
+        swept_link_poses(X + 0.001 * (k + 1), q, HAND_LINKS, 0.004)
+    assert len(swept_volume._link_pose_memo) == swept_volume.LINK_POSE_MEMO_SIZE
+    again = swept_link_poses(X, q, HAND_LINKS, 0.004)
+    assert again is not first and np.array_equal(again, first)

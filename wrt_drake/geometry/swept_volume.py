@@ -6,9 +6,17 @@ for every point, one point per ``max_step`` voxel), but only inside a region whe
 some pose of the belief grid: a vertical cylinder of radius ``radius`` about ``center_xy`` below ``z_max``.
 Points outside it cannot touch the object at any pose, so leaving them out changes no penetration depth.
 It works in one compiled pass (transform, cull, mark voxels) instead of building every point first.
+
+The estimator sweeps each aspect's path once per part of a belief (its fine window and its coarse remainder),
+with regions of different centres: the link poses along the resampled path depend on the path alone, so
+:func:`swept_link_poses` keeps the last few (keyed by the path's bytes, the links and the step) and the
+second sweep only marks its voxels. Interpolated orientations share their segment's axis-angle
+(:func:`slerp_segment`), the same operations as :func:`~wrt_drake.poses.slerp_rotation`, so the same bits.
 """
 
 from __future__ import annotations
+
+from collections import OrderedDict
 
 import numba
 import numpy as np
@@ -19,6 +27,8 @@ from wrt_drake.geometry.hand_points import HAND_LINKS, hand_link_poses, hand_sur
 #: Bound on how far any hand point moves per radian of hand rotation, and per radian of a finger joint.
 HAND_RADIUS_M = 0.22
 FINGER_RADIUS_M = 0.13
+#: How many swept paths' link poses :func:`swept_link_poses` keeps (an update sweeps at most 4 aspects twice).
+LINK_POSE_MEMO_SIZE = 8
 
 
 def _step_bounds(X: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -29,6 +39,30 @@ def _step_bounds(X: np.ndarray, q: np.ndarray) -> np.ndarray:
     angle = poses.rotation_angle(R)
     dq = np.max(np.abs(np.diff(q, axis=0)), axis=1) if q.shape[1] else np.zeros(len(dt))
     return dt + HAND_RADIUS_M * angle + FINGER_RADIUS_M * dq
+
+
+def slerp_segment(R0: np.ndarray, R1: np.ndarray, fractions) -> list[np.ndarray]:
+    """``[poses.slerp_rotation(R0, R1, s) for s in fractions]``, the axis-angle of ``R0^T R1`` found once:
+    ``R0 exp(s angle [k]x)`` by Rodrigues' formula, with the same operations in the same order as
+    :func:`~wrt_drake.poses.slerp_rotation` (``R0`` itself below 1e-9 rad; the axis of a half turn from the
+    symmetric part)."""
+    if not fractions:
+        return []
+    R = R0.T @ R1
+    angle = poses.rotation_angle(R)
+    if angle < 1e-9:
+        return [R0.copy() for _ in fractions]
+    if np.pi - angle < 1e-6:
+        w, v = np.linalg.eigh((R + R.T) / 2.0)
+        axis = v[:, np.argmax(w)]
+    else:
+        axis = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) / (2.0 * np.sin(angle))
+    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    out = []
+    for s in fractions:
+        a = s * angle
+        out.append(R0 @ (np.eye(3) + np.sin(a) * K + (1.0 - np.cos(a)) * K @ K))
+    return out
 
 
 def resample_path(X_WH_path: np.ndarray, hand_q_path: np.ndarray, max_step: float):
@@ -49,10 +83,10 @@ def resample_path(X_WH_path: np.ndarray, hand_q_path: np.ndarray, max_step: floa
             continue  # the next sample is still within max_step of the last kept one
         pieces = max(1, int(np.ceil(steps[k - 1] / max_step))) if steps[k - 1] > max_step else 1
         X0, X1, q0, q1 = X_WH_path[k - 1], X_WH_path[k], hand_q_path[k - 1], hand_q_path[k]
-        for m in range(1, pieces):
-            t = m / pieces
+        fractions = [m / pieces for m in range(1, pieces)]
+        for t, R in zip(fractions, slerp_segment(X0[:3, :3], X1[:3, :3], fractions)):
             X = np.eye(4)
-            X[:3, :3] = poses.slerp_rotation(X0[:3, :3], X1[:3, :3], t)
+            X[:3, :3] = R
             X[:3, 3] = (1.0 - t) * X0[:3, 3] + t * X1[:3, 3]
             X_out.append(X)
             q_out.append((1.0 - t) * q0 + t * q1)
@@ -60,6 +94,32 @@ def resample_path(X_WH_path: np.ndarray, hand_q_path: np.ndarray, max_step: floa
         q_out.append(q1)
         travelled = 0.0
     return np.stack(X_out), np.stack(q_out)
+
+
+_link_pose_memo: OrderedDict = OrderedDict()
+
+
+def swept_link_poses(X_WH_path: np.ndarray, hand_q_path: np.ndarray, links: tuple[str, ...],
+                     max_step: float) -> np.ndarray:
+    """``X_WB`` (K, L, 4, 4), C-contiguous and read-only: the pose in W of each of the ``links`` at every
+    configuration of the path resampled to ``max_step`` (:func:`resample_path`), ``X_WH X_HB(q)``. The last
+    :data:`LINK_POSE_MEMO_SIZE` are kept, keyed by the path's float64 bytes and shapes, the links and the
+    step: a changed input is a new entry."""
+    X = np.ascontiguousarray(X_WH_path, dtype=float)
+    q = np.ascontiguousarray(hand_q_path, dtype=float)
+    key = (X.shape, q.shape, X.tobytes(), q.tobytes(), tuple(links), float(max_step))
+    found = _link_pose_memo.get(key)
+    if found is not None:
+        _link_pose_memo.move_to_end(key)
+        return found
+    X_path, q_path = resample_path(X, q, max_step)
+    X_HB = hand_link_poses(q_path)
+    X_WB = np.ascontiguousarray(np.stack([X_path @ X_HB[name] for name in links], axis=1))
+    X_WB.setflags(write=False)
+    _link_pose_memo[key] = X_WB
+    while len(_link_pose_memo) > LINK_POSE_MEMO_SIZE:
+        _link_pose_memo.popitem(last=False)
+    return X_WB
 
 
 @numba.njit(cache=True)
@@ -95,18 +155,15 @@ def region_swept_points(X_WH_path: np.ndarray, hand_q_path: np.ndarray, links=No
                         z_min: float = -0.05) -> np.ndarray:
     """Voxel centres (M, 3) of the space the chosen links sweep inside the region (module docstring)."""
     links = HAND_LINKS if links is None else tuple(links)
-    X_path, q_path = resample_path(np.asarray(X_WH_path, dtype=float), np.asarray(hand_q_path, dtype=float),
-                                   max_step)
     surface = hand_surface_points()
     points_B = np.concatenate([surface[name] for name in links])
     link_of_point = np.concatenate([np.full(len(surface[name]), i, dtype=np.int64) for i, name in enumerate(links)])
-    X_HB = hand_link_poses(q_path)
-    X_WB = np.stack([X_path @ X_HB[name] for name in links], axis=1)          # (K, L, 4, 4)
+    X_WB = swept_link_poses(X_WH_path, hand_q_path, links, max_step)
     lo = np.array([center_xy[0] - radius, center_xy[1] - radius, z_min])
     shape = np.ceil((np.array([2 * radius, 2 * radius, z_max - z_min])) / max_step).astype(np.int64) + 1
     occupied = np.zeros(tuple(shape), dtype=np.bool_)
     found = np.empty((min(int(np.prod(shape)), 200_000), 3), dtype=np.int64)
-    args = (points_B, link_of_point, np.ascontiguousarray(X_WB), float(center_xy[0]), float(center_xy[1]),
+    args = (points_B, link_of_point, X_WB, float(center_xy[0]), float(center_xy[1]),
             float(radius), float(z_max), lo, float(max_step), shape)
     count = _mark(*args, occupied, found)
     if count > len(found):  # rare: more voxels than the buffer; take them from the occupancy grid
