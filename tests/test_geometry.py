@@ -461,3 +461,27 @@ def test_voxel_dedup_keeps_one_point_per_voxel():
     out = hp.voxel_dedup(p, 0.01)
     assert len(out) == 27
     assert np.all(np.isin(out, p).all(axis=1))  # real points, not voxel centres
+
+
+def test_points_out_of_reach_of_the_active_cells_are_culled_without_changing_a_result(cache):
+    """A mask of a few cells in one corner of a wide grid culls the points to the corner's rectangle: the
+    depths at the active cells are the unmasked search's (which culls to the whole grid), bit for bit."""
+    from wrt_drake.geometry.penetration import active_mask, active_span, candidate_points
+
+    geom, g = grid("box", cache)
+    lo, hi = geom.bounds
+    xs, ys, thetas = np.linspace(-0.15, 0.15, 13), np.linspace(-0.15, 0.15, 11), np.linspace(-0.6, 0.6, 7)
+    rng = np.random.default_rng(8)
+    # points over the whole grid's reach: about every pose of the grid has some penetration
+    pts = rng.uniform(lo + [-0.15, -0.15, 0.0], hi + [0.15, 0.15, 0.0], (4000, 3))
+    full = max_penetration(pts, xs, ys, thetas, g)
+    assert np.mean(full > 0) > 0.9
+    corner = np.zeros(full.shape, dtype=bool)
+    corner[:3, 8:, [1, 4]] = True
+    corner[1, 9, 6] = True
+    span_x, span_y = active_span(xs, ys, *active_mask(corner, corner.shape))
+    assert np.array_equal(span_x, xs[:3]) and np.array_equal(span_y, ys[8:])
+    assert len(candidate_points(pts, span_x, span_y, g)) < 0.7 * len(candidate_points(pts, xs, ys, g))
+    masked = max_penetration(pts, xs, ys, thetas, g, active=corner)
+    assert np.array_equal(masked, np.where(corner, full, 0.0))
+    assert np.array_equal(max_penetration(pts, xs, ys, thetas, g, active=np.zeros_like(corner)), np.zeros(full.shape))

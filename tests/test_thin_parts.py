@@ -86,3 +86,21 @@ def test_count_matches_reference_with_active_mask_and_cap():
     np.testing.assert_array_equal(thin_core_samples(points, xs, ys, thetas, cores, active=active),
                                   np.where(active, reference, 0))
     np.testing.assert_array_equal(thin_core_samples(points, xs, ys, thetas, cores, cap=7), np.minimum(reference, 7))
+
+
+def test_a_mask_in_one_corner_culls_points_without_changing_a_count():
+    """Points that reach the cores only at inactive poses are culled (to the active cells' rectangle); the
+    counts at the active cells are the unmasked ones."""
+    _, sdf = geometry_and_grid("giant_tea_cup")
+    cores = thin_cores(sdf)
+    rng = np.random.default_rng(9)
+    centre = core_points_O(cores).mean(axis=0)
+    xs, ys, thetas = np.linspace(-0.08, 0.08, 9), np.linspace(-0.08, 0.08, 9), np.deg2rad(np.linspace(-20, 20, 5))
+    # core points carried to every pose of the grid, so that every region of it has counts
+    points = np.concatenate([centre + [x, y, 0.0] + rng.uniform(-0.01, 0.01, (60, 3)) for x in xs for y in ys])
+    full = thin_core_samples(points, xs, ys, thetas, cores)
+    corner = np.zeros(full.shape, dtype=bool)
+    corner[7:, :2, :] = True
+    assert full[corner].sum() > 20 and full[~corner].sum() > 20
+    np.testing.assert_array_equal(thin_core_samples(points, xs, ys, thetas, cores, active=corner),
+                                  np.where(corner, full, 0))

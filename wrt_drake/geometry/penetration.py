@@ -225,13 +225,30 @@ def active_mask(active: np.ndarray | None, shape: tuple) -> tuple[np.ndarray, bo
     return mask, True
 
 
+def active_span(xs: np.ndarray, ys: np.ndarray, mask: np.ndarray, use_active: bool) -> tuple[np.ndarray, np.ndarray]:
+    """The parts of the axes ``xs`` and ``ys`` that hold active cells (all of them without a mask; empty axes
+    when no cell is active): a point that can reach the object at no pose of that rectangle cannot change
+    any active cell's result, so the point culling may use it instead of the whole grid's."""
+    if not use_active:
+        return xs, ys
+    i = np.flatnonzero(mask.any(axis=(1, 2)))
+    if len(i) == 0:
+        return xs[:0], ys[:0]
+    j = np.flatnonzero(mask.any(axis=(0, 2)))
+    return xs[i[0]:i[-1] + 1], ys[j[0]:j[-1] + 1]
+
+
 def _search(kernel, points_W, xs, ys, thetas, sdf, active, cap, leaf) -> np.ndarray:
-    """Checks, point culling and the octree, then ``kernel`` (see :func:`max_penetration`)."""
+    """Checks, point culling (to the active cells' rectangle) and the octree, then ``kernel`` (see
+    :func:`max_penetration`)."""
     xs, ys, thetas = check_axes(xs, ys, thetas)
     shape = (len(xs), len(ys), len(thetas))
     mask, use_active = active_mask(active, shape)
     out = np.zeros(shape)
-    pts = candidate_points(points_W, xs, ys, sdf)
+    span_x, span_y = active_span(xs, ys, mask, use_active)
+    if len(span_x) == 0:
+        return out
+    pts = candidate_points(points_W, span_x, span_y, sdf)
     if len(pts) == 0 or 0 in shape:
         return out
     tree = build_point_tree(pts, leaf)

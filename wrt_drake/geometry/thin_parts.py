@@ -42,7 +42,7 @@ import numba as nb
 import numpy as np
 
 from wrt_drake.cache import atomic_write_bytes, cache_key, cache_path, computing
-from wrt_drake.geometry.penetration import active_mask, check_axes, points_near_grid
+from wrt_drake.geometry.penetration import active_mask, active_span, check_axes, points_near_grid
 from wrt_drake.geometry.point_tree import build_point_tree
 from wrt_drake.geometry.sdf import SignedDistanceGrid
 
@@ -232,10 +232,10 @@ def thin_core_samples(points_W: np.ndarray, xs: np.ndarray, ys: np.ndarray, thet
     if use_active and not mask.any():
         return out
     box = cores.box()
-    # Only points that can reach the box at some pose of the grid: its z range, and within its xy reach of
-    # the grid's (x, y) rectangle.
+    # Only points that can reach the box at some pose of an active cell: its z range, and within its xy reach
+    # of the active cells' (x, y) rectangle.
     reach = float(np.max(np.hypot(box[[0, 3, 0, 3]], box[[1, 1, 4, 4]])))
-    pts = points_near_grid(pts, xs, ys, box[2], box[5], reach)
+    pts = points_near_grid(pts, *active_span(xs, ys, mask, use_active), box[2], box[5], reach)
     if len(pts) == 0:
         return out
     tree = build_point_tree(pts, leaf)
