@@ -23,6 +23,8 @@ import os
 
 import pytest
 
+import wrt_drake  # noqa: F401  (first, so that it pins BLAS before numpy loads: wrt_drake/determinism.py)
+
 SLOW = "slow"
 
 

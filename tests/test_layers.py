@@ -32,7 +32,8 @@ ROOT = "wrt_drake"
 PACKAGE_DIR = Path(wrt_drake.__file__).resolve().parent
 
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("poses", "cache", "resources", "typed_yaml", "scenario", "contact_properties", "geometry", "objects", "robot"),
+    ("determinism", "poses", "cache", "resources", "typed_yaml", "scenario", "contact_properties", "geometry", "objects",
+     "robot"),
     ("task",),
     ("belief",),
     ("planning",),
@@ -209,8 +210,11 @@ def test_every_unit_has_a_layer():
     assert set(LAYER_OF) - units == set(), "LAYERS names units that do not exist"
 
 
-def test_the_root_package_imports_nothing_of_its_own():
-    assert [name for name, _ in imports_of(PACKAGE_DIR / "__init__.py") if name.split(".")[0] == ROOT] == []
+def test_the_root_package_imports_nothing_of_its_own_but_the_numerics_pin():
+    """Only ``determinism``, which pins BLAS before numpy loads and imports nothing of the package."""
+    assert [name for name, _ in imports_of(PACKAGE_DIR / "__init__.py")
+            if name.split(".")[0] == ROOT] == [f"{ROOT}.determinism"]
+    assert [name for name, _ in imports_of(PACKAGE_DIR / "determinism.py") if name.split(".")[0] == ROOT] == []
 
 
 def test_no_module_imports_a_higher_layer():
