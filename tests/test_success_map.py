@@ -1,4 +1,5 @@
-"""The measured success map ``P_s``: its interpolation, the risk it gives, its file, its command, its physics."""
+"""The measured success map ``P_s``: its interpolation, the risk it gives, its file (one per robot), its command,
+its physics."""
 
 import json
 import shutil
@@ -12,7 +13,7 @@ from wrt_drake.objects.goal_map import goal_map_path, load_goal_map, save_goal_m
 from wrt_drake.objects.spec import ObjectSpecError, load_object, object_dir
 from wrt_drake.planning.risk import goal_fraction, risk
 from wrt_drake.task.goal_calibration import map_lattice, measure_outcomes
-from wrt_drake.task.object_goal import goal_offset_region
+from wrt_drake.task.object_goal import borrowed_map_note, goal_offset_region, goal_success_map
 from wrt_drake.objects.success_map import SuccessMap, lattice_axes, smooth_outcomes, success_map_from_outcomes
 
 THETA_20 = float(np.deg2rad(20.0))
@@ -163,7 +164,7 @@ def test_an_object_with_a_map_gets_it_in_its_region(tmp_path):
     assert load_object(path).success_map is None
     assert goal_offset_region(load_object(path)).success_map is None
     values = np.random.default_rng(1).uniform(0, 1, (5, 5, 5))
-    save_goal_map(goal_map_path(path, "box"), _map(values, info={"object": "box"}))
+    save_goal_map(goal_map_path(path, "box"), _map(values, info={"object": "box", "robot": "floating"}))
     assert goal_map_path(path, "box") == tmp_path / "goal_maps" / "box.npz"
     spec = load_object(path)
     assert np.array_equal(spec.success_map.values, values)
@@ -213,6 +214,141 @@ def test_measuring_resumes_without_repeating_known_points():
 
 
 # ---------------------------------------------------------------------------------------------------------
+# One map per robot.
+
+
+def _two_maps(tmp_path, name="box"):
+    """A copied object with a floating hand's map and a WAM map of different values; returns (path, floating
+    values, WAM values)."""
+    path = _copy_object(tmp_path, name)
+    rng = np.random.default_rng(7)
+    floating, wam = rng.uniform(0, 1, (5, 5, 5)), rng.uniform(0, 1, (5, 5, 5))
+    save_goal_map(goal_map_path(path, name), _map(floating, info={"object": name, "robot": "floating"}))
+    save_goal_map(goal_map_path(path, name, "wam"), _map(wam, info={"object": name, "robot": "wam"}))
+    return path, floating, wam
+
+
+def test_each_robot_has_its_own_map_file(tmp_path):
+    path = tmp_path / "objects" / "box.yaml"
+    assert goal_map_path(path, "box") == tmp_path / "goal_maps" / "box.npz"
+    assert goal_map_path(path, "box", "floating") == tmp_path / "goal_maps" / "box.npz"
+    assert goal_map_path(path, "box", "wam") == tmp_path / "goal_maps" / "box.wam.npz"
+    with pytest.raises(ValueError, match="unknown robot 'ur5'"):
+        goal_map_path(path, "box", "ur5")
+
+
+def test_the_goal_set_of_each_robot_carries_that_robots_map(tmp_path):
+    path, floating, wam = _two_maps(tmp_path)
+    spec = load_object(path)
+    assert np.array_equal(spec.success_map.values, floating)
+    assert set(spec.robot_success_maps) == {"wam"}
+    assert np.array_equal(goal_success_map(spec, "wam").values, wam)
+    assert np.array_equal(goal_offset_region(spec, robot="wam").success_map.values, wam)
+    assert np.array_equal(goal_offset_region(spec, robot="floating").success_map.values, floating)
+    assert goal_offset_region(spec, "inscribed", robot="wam").success_map is None
+    assert borrowed_map_note(spec, "wam") is None and borrowed_map_note(spec, "floating") is None
+
+
+def test_a_robot_without_a_map_borrows_the_floating_hands_and_says_so(tmp_path):
+    path = _copy_object(tmp_path, "box")
+    assert goal_offset_region(load_object(path), robot="wam").success_map is None
+    assert borrowed_map_note(load_object(path), "wam") is None        # nothing to borrow: the inscribed set
+    floating = np.random.default_rng(8).uniform(0, 1, (5, 5, 5))
+    save_goal_map(goal_map_path(path, "box"), _map(floating, info={"object": "box", "robot": "floating"}))
+    spec = load_object(path)
+    assert spec.robot_success_maps == {}
+    assert np.array_equal(goal_offset_region(spec, robot="wam").success_map.values, floating)
+    note = borrowed_map_note(spec, "wam")
+    assert "no success map measured on the wam (goal_maps/box.wam.npz)" in note
+    assert "reads the floating hand's (goal_maps/box.npz)" in note
+    assert borrowed_map_note(spec, "wam", "inscribed") is None and borrowed_map_note(spec, "floating") is None
+
+
+def test_an_episode_on_the_wam_reads_the_wam_map_and_says_once_when_it_borrows(tmp_path, capsys):
+    """The robot reaches the goal set where the closed loop builds it (make_procedure), and the borrowed map's
+    line is printed once per object and robot in a process."""
+    from wrt_drake.scenario import scenario_from_dict
+    from wrt_drake.systems.closed_loop import make_procedure
+    path = _copy_object(tmp_path, "box")
+    floating = np.random.default_rng(9).uniform(0, 1, (5, 5, 5))
+    save_goal_map(goal_map_path(path, "box"), _map(floating, info={"object": "box", "robot": "floating"}))
+    spec = load_object(path)
+    wam_scenario = scenario_from_dict({"robot": "wam", "object_file": str(path)})
+    for _ in range(2):
+        procedure = make_procedure("open-loop", spec, 0.9, scenario=wam_scenario)
+        assert np.array_equal(procedure.region.success_map.values, floating)
+    assert capsys.readouterr().err.count("no success map measured on the wam") == 1
+    wam = np.random.default_rng(10).uniform(0, 1, (5, 5, 5))
+    save_goal_map(goal_map_path(path, "box", "wam"), _map(wam, info={"object": "box", "robot": "wam"}))
+    spec = load_object(path)
+    assert np.array_equal(make_procedure("open-loop", spec, 0.9, scenario=wam_scenario).region.success_map.values,
+                          wam)
+    floating_scenario = scenario_from_dict({"robot": "floating", "object_file": str(path)})
+    assert np.array_equal(make_procedure("open-loop", spec, 0.9, scenario=floating_scenario).region.success_map
+                          .values, floating)
+    assert "success map" not in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("file_robot, info_robot", [("wam", "floating"), ("floating", "wam"), ("wam", None)])
+def test_a_map_of_another_robot_in_a_robots_file_is_an_error_naming_the_file(tmp_path, file_robot, info_robot):
+    path = _copy_object(tmp_path, "box")
+    info = {"object": "box"} if info_robot is None else {"object": "box", "robot": info_robot}
+    target = goal_map_path(path, "box", file_robot)
+    save_goal_map(target, _map(1.0, info=info))
+    with pytest.raises(ObjectSpecError, match=rf"goal_maps/{target.name}: robot: {info_robot!r} is not the robot "
+                                              rf"'{file_robot}' this file is for"):
+        load_object(path)
+
+
+def test_the_floating_hands_region_is_bit_identical_with_a_wam_map_beside_it(tmp_path):
+    """The floating hand's goal set reads goal_maps/NAME.npz as before: the committed pitcher's map, array for
+    array, and the same risk to the last bit whether or not a WAM map sits beside it."""
+    bundled = load_object("brita_pitcher")
+    committed = load_goal_map(object_dir().parent / "goal_maps" / "brita_pitcher.npz", "brita_pitcher")
+    region = goal_offset_region(bundled)
+    assert region.success_map is goal_offset_region(bundled, robot="floating").success_map is bundled.success_map
+    for key in ("values", "outcomes"):
+        assert np.array_equal(getattr(region.success_map, key), getattr(committed, key))
+    assert (region.success_map.lower, region.success_map.spacing) == (committed.lower, committed.spacing)
+
+    path = _copy_object(tmp_path, "brita_pitcher")
+    shutil.copytree(object_dir().parent / "goal_maps", tmp_path / "goal_maps",
+                    ignore=shutil.ignore_patterns("*.partial.json", "*.wam.npz"))
+    belief = initial_belief((0.002, -0.003, 0.01), (0.01, 0.01, 0.1), shape=(9, 9, 9))
+    before = risk(belief, goal_offset_region(load_object(path)), w_hat=(0.0, 0.0, 0.0))
+    save_goal_map(goal_map_path(path, "brita_pitcher", "wam"),
+                  _map(0.5, half=(0.05, 0.05, THETA_20), info={"object": "brita_pitcher", "robot": "wam"}))
+    with_wam = load_object(path)
+    assert with_wam.robot_success_maps                              # the WAM's map is there ...
+    after = risk(belief, goal_offset_region(with_wam), w_hat=(0.0, 0.0, 0.0))
+    assert after == before                                          # ... and the floating hand does not see it
+    assert risk(belief, goal_offset_region(with_wam, robot="wam"), w_hat=(0.0, 0.0, 0.0)) != before
+
+
+def test_calibrate_goal_map_writes_the_robots_file_and_records_the_robot(tmp_path, monkeypatch, capsys):
+    """``calibrate-goal --map --robot wam`` writes goal_maps/NAME.wam.npz (the floating hand's file is left
+    alone), and the object then carries it for the WAM. The physics oracle is replaced by a rule."""
+    from wrt_drake.app import calibrate_cmd
+    from wrt_drake.cli import main
+    path = _copy_object(tmp_path, "box")
+    monkeypatch.setattr(calibrate_cmd, "grasp_oracle", lambda scenario: (lambda e: bool(e[0] <= 0.0)))
+    floating = np.random.default_rng(11).uniform(0, 1, (5, 5, 5))
+    save_goal_map(goal_map_path(path, "box"), _map(floating, info={"object": "box", "robot": "floating"}))
+    floating_bytes = goal_map_path(path, "box").read_bytes()
+    assert main(["calibrate-goal", "--object-file", str(path), "--robot", "wam", "--map", "--points", "3",
+                 "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["robot"] == "wam" and report["file"] == str(goal_map_path(path, "box", "wam"))
+    assert goal_map_path(path, "box").read_bytes() == floating_bytes
+    measured = load_goal_map(goal_map_path(path, "box", "wam"), "box", "wam")
+    assert measured.info["robot"] == "wam"
+    ex = np.meshgrid(*measured.axes(), indexing="ij")[0]
+    assert np.array_equal(measured.outcomes, (ex <= 0.0).astype(float))
+    assert np.array_equal(goal_offset_region(load_object(path), robot="wam").success_map.values, measured.values)
+    assert not list((tmp_path / "goal_maps").glob("*.partial.json"))
+
+
+# ---------------------------------------------------------------------------------------------------------
 # The command's errors.
 
 
@@ -247,18 +383,21 @@ def test_a_partial_file_of_another_lattice_is_not_resumed(tmp_path):
 # ---------------------------------------------------------------------------------------------------------
 # The committed maps in physics.
 
-MAPPED = [name for name in ("brita_pitcher", "spray_bottle", "tea_box") if load_object(name).success_map is not None]
+MAPPED = [(name, "floating") for name in ("brita_pitcher", "spray_bottle", "tea_box")
+          if load_object(name).success_map is not None]
+MAPPED += [(name, robot) for name in ("brita_pitcher", "power_drill", "giant_tea_cup", "spray_bottle", "cooler")
+           for robot in load_object(name).robot_success_maps]
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", MAPPED)
-def test_the_committed_map_says_what_physics_does(name):
+@pytest.mark.parametrize("name, robot", MAPPED)
+def test_the_committed_map_says_what_physics_does(name, robot):
     """One lattice point the map is sure succeeds (1 after smoothing) does succeed, and one it is sure fails
-    (0) does fail, on the floating hand."""
+    (0) does fail, on the robot the map was measured on."""
     from wrt_drake.app.calibrate_cmd import grasp_oracle
     from wrt_drake.scenario import scenario_from_dict
-    success_map = load_object(name).success_map
-    assert success_map.info["robot"] == "floating"
+    success_map = goal_success_map(load_object(name), robot)
+    assert success_map.info["robot"] == robot
     grids = np.stack(np.meshgrid(*success_map.axes(), indexing="ij"), axis=-1)
     distance = np.linalg.norm((grids - np.asarray(success_map.center)) / np.asarray(success_map.half_extent), axis=-1)
     sure_success = np.argwhere(success_map.values == 1.0)
@@ -267,6 +406,6 @@ def test_the_committed_map_says_what_physics_does(name):
     # The surest of each: the success nearest the box's centre, the failure nearest it (the hardest to get right).
     success = tuple(min(sure_success, key=lambda i: distance[tuple(i)]))
     failure = tuple(min(sure_failure, key=lambda i: distance[tuple(i)]))
-    oracle = grasp_oracle(scenario_from_dict({"robot": "floating", "object": name}))
+    oracle = grasp_oracle(scenario_from_dict({"robot": robot, "object": name}))
     assert oracle(grids[success]) is True
     assert oracle(grids[failure]) is False

@@ -94,8 +94,9 @@ def build_parser() -> argparse.ArgumentParser:
                             "approach forgives more than the tolerance along its direction)")
     calib.add_argument("--map", action="store_true",
                        help="measure the success map P_s instead: the goal WRT at every point of a lattice of "
-                            "displacements, smoothed, written to goal_maps/NAME.npz beside the object file's folder "
-                            "(resumes an interrupted run)")
+                            "displacements, smoothed, written beside the object file's folder to the robot's map: "
+                            "goal_maps/NAME.npz (floating) or goal_maps/NAME.wam.npz (wam); resumes an "
+                            "interrupted run")
     calib.add_argument("--points", type=Bounded(int, 3, 41), metavar="N",
                        help="with --map: lattice points per axis, 3 to 41 (default 11)")
     calib.add_argument("--extent", type=Bounded(float, 0.0, None, low_open=True), nargs=3,

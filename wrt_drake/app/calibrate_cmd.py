@@ -12,10 +12,12 @@ at ``w`` with ``X_WO(w) = X_WO(w_hat) X_err^-1``: the hand then meets the object
 
 With ``--map`` it measures the object's success map ``P_s`` instead (:mod:`wrt_drake.objects.success_map`): the
 oracle at every point of a lattice of ``--points`` per axis over the inscribed set's centre ``+- 3`` times its
-half-widths (or ``--extent``), smoothed into probabilities, written atomically to ``goal_maps/NAME.npz`` beside
-the object file's folder (or ``--out``), where the object's definition picks it up
-(:mod:`wrt_drake.objects.goal_map`). The outcomes measured so far are kept in ``FILE.partial.json`` beside the
-map, so an interrupted run resumes where it stopped (on the same object, robot and lattice).
+half-widths (or ``--extent``), smoothed into probabilities, written atomically to the robot's map file beside
+the object file's folder, ``goal_maps/NAME.npz`` on the floating hand and ``goal_maps/NAME.ROBOT.npz`` on another
+robot (``NAME.wam.npz``; or ``--out``), where the object's definition picks it up for that robot
+(:mod:`wrt_drake.objects.goal_map`); its info records the robot. The outcomes measured so far are kept in
+``FILE.partial.json`` beside the map, so an interrupted run resumes where it stopped (on the same object, robot
+and lattice).
 """
 
 from __future__ import annotations
@@ -107,7 +109,7 @@ def measure_map(args, scenario, spec) -> int:
         extent = (args.extent[0], args.extent[1], float(np.deg2rad(args.extent[2])))
     axes = map_lattice(inscribed.center, (inscribed.x, inscribed.y, inscribed.theta), spec.rotational_symmetry,
                        args.points or 11, extent=extent)
-    out = Path(args.out) if args.out is not None else goal_map_path(spec.source, spec.name)
+    out = Path(args.out) if args.out is not None else goal_map_path(spec.source, spec.name, scenario.robot)
     partial = out.with_name(out.name + ".partial.json")
     header = {"object": spec.name, "robot": scenario.robot, "axes": [np.round(a, 9).tolist() for a in axes]}
     known = _resumed(partial, header)

@@ -39,7 +39,9 @@ The schema (units SI unless a key says ``_deg``; every number must be finite)::
 An object may also have fitted motion parameters (the stay/bump transition model of its estimator), in a
 file of their own beside the object file's folder: ``models/motion/NAME.yaml`` for a bundled object (see
 :mod:`wrt_drake.objects.motion`); :func:`parse_object` reads it into ``ObjectSpec.motion`` (None without one). Likewise a measured success map of its goal grasp,
-``models/goal_maps/NAME.npz`` (see :mod:`wrt_drake.objects.goal_map`), is read into ``ObjectSpec.success_map``.
+``models/goal_maps/NAME.npz`` measured on the floating hand, is read into ``ObjectSpec.success_map``, and one measured on
+another robot, ``models/goal_maps/NAME.ROBOT.npz`` (the WAM's: ``NAME.wam.npz``), into
+``ObjectSpec.robot_success_maps`` (see :mod:`wrt_drake.objects.goal_map`).
 
 Each kind of piece allows only its own size keys. The loader is strict on purpose: an unknown key, a
 missing required key or a bad value raises :class:`ObjectSpecError` naming the file and the key path,
@@ -59,7 +61,7 @@ import numpy as np
 import yaml
 
 from wrt_drake import poses, resources
-from wrt_drake.objects.goal_map import GoalMapError, goal_map_path, load_goal_map
+from wrt_drake.objects.goal_map import DEFAULT_ROBOT, GoalMapError, load_goal_maps
 from wrt_drake.objects.motion import ObjectMotion, motion_path
 from wrt_drake.objects.success_map import SuccessMap
 from wrt_drake.typed_yaml import (
@@ -355,9 +357,14 @@ class ObjectSpec:
     #: The fitted motion parameters (``motion/NAME.yaml``, see :mod:`wrt_drake.objects.motion`), or None.
     #: Not part of the solid: two specs differing only here compare equal (and share their geometry).
     motion: ObjectMotion | None = field(default=None, compare=False, metadata={"yaml": False})
-    #: The measured success map of the goal grasp (``goal_maps/NAME.npz``, see :mod:`wrt_drake.objects.goal_map`),
-    #: or None. Not part of the solid either.
+    #: The measured success map of the goal grasp on the floating hand (``goal_maps/NAME.npz``, see
+    #: :mod:`wrt_drake.objects.goal_map`), or None. Not part of the solid either.
     success_map: SuccessMap | None = field(default=None, compare=False, metadata={"yaml": False})
+    #: The success maps measured on the other robots, by robot (``goal_maps/NAME.ROBOT.npz``: ``"wam"`` for the
+    #: WAM's ``NAME.wam.npz``); only the robots that have one. Which map a robot's goal set uses:
+    #: :func:`wrt_drake.task.object_goal.goal_success_map`.
+    robot_success_maps: dict[str, SuccessMap] = field(default_factory=dict, compare=False,
+                                                      metadata={"yaml": False})
 
     @property
     def has_mesh(self) -> bool:
@@ -380,11 +387,11 @@ def parse_object(data: Any, source: Path) -> ObjectSpec:
         raise ObjectSpecError(f"{source.name}: symmetry_order: {spec.symmetry_order} with rotational_symmetry: "
                               "true; every turn is already a symmetry, drop symmetry_order")
     try:
-        success_map = load_goal_map(goal_map_path(source, spec.name), spec.name)
+        maps = load_goal_maps(source, spec.name)
     except GoalMapError as error:
         raise ObjectSpecError(str(error)) from None
     return dataclasses.replace(spec, source=source, motion=load_motion(motion_path(source, spec.name), spec.name),
-                               success_map=success_map)
+                               success_map=maps.pop(DEFAULT_ROBOT, None), robot_success_maps=maps)
 
 
 def load_motion(path: Path, name: str) -> ObjectMotion | None:

@@ -17,6 +17,7 @@ observation point where the log says the episode is over; the reason an episode 
 
 from __future__ import annotations
 
+import sys
 import time
 from dataclasses import dataclass, field, replace
 
@@ -37,7 +38,7 @@ from wrt_drake.systems.station_runner import StationRunner, WrtRun, WrtWatch
 from wrt_drake.systems.episode_step import UNREACHABLE, EpisodeStep, executed_actions, observation_contact_records
 from wrt_drake.systems.station import load_scenario_object
 from wrt_drake.systems.station_interface import Station
-from wrt_drake.task.object_goal import goal_offset_region, goal_wrt
+from wrt_drake.task.object_goal import borrowed_map_note, goal_offset_region, goal_wrt
 
 
 @dataclass
@@ -118,7 +119,8 @@ def make_procedure(policy: str, spec, target_success: float, depth: int = 2, est
     (its grid and spread) to prepare their search, and the scenario (its robot) to judge reachability."""
     robot = scenario.robot if scenario is not None else "floating"
     goal_set = scenario.decision.goal_set if scenario is not None else "map"
-    goal, region = goal_wrt(spec, robot), goal_offset_region(spec, goal_set)
+    goal, region = goal_wrt(spec, robot), goal_offset_region(spec, goal_set, robot)
+    say_borrowed_map(spec, robot, goal_set)
     delta = 1.0 - target_success
     lift_held = scenario is not None and scenario.decision.lift_held_grasp
     if policy in ("open-loop", "rrg-goal"):
@@ -151,6 +153,21 @@ def make_procedure(policy: str, spec, target_success: float, depth: int = 2, est
         return RrgInfo(search, delta=delta, depth=depth, refined_search=refined, lift_held_grasp=lift_held,
                        wrt_feasible=wrt_feasible)
     raise ValueError(f"unknown policy {policy!r}; choose from {', '.join(POLICIES)}")
+
+
+#: The (object file, robot) pairs :func:`say_borrowed_map` has spoken of in this process.
+_BORROWED_SAID: set = set()
+
+
+def say_borrowed_map(spec, robot: str, goal_set: str = "map") -> None:
+    """Print (to stderr) the line of :func:`~wrt_drake.task.object_goal.borrowed_map_note` when ``robot`` has no
+    success map of its own and its risk reads the floating hand's: once per object and robot in a process (an
+    episode on its own prints it as it starts; a campaign worker, for its first episode of the object)."""
+    note = borrowed_map_note(spec, robot, goal_set)
+    key = (str(spec.source), robot)
+    if note is not None and key not in _BORROWED_SAID:
+        _BORROWED_SAID.add(key)
+        print(note, file=sys.stderr, flush=True)
 
 
 #: The object counts as knocked over past this tilt of its z axis, and as off the table below this height.
