@@ -45,10 +45,14 @@ def test_rrg_goal_probes_until_the_risk_is_below_the_threshold():
 def test_with_lift_held_grasp_the_goal_probe_that_holds_the_can_is_lifted_where_it_is():
     """The paper's "if the hand is not already grasping at the new w_hat(b)": the probe closed every finger
     on the can and its own risk under the updated belief is below 0.1, so it is lifted without letting go."""
-    scenario = scenario_from_dict({"robot": "floating", "object": "can", "seed": 0,
-                                   "belief": {"uncertainty": "low"}, "decision": {"lift_held_grasp": True}})
+    from dataclasses import replace
+
+    # The inscribed goal set, with which this case was found (with the can's success map, seed 0's second
+    # step regrasps instead; the mechanism does not depend on the goal set).
+    scenario = scenario_from_dict({"robot": "floating", "object": "can", "seed": 0, "belief": {"uncertainty": "low"},
+                                   "decision": {"lift_held_grasp": True, "goal_set": "inscribed"}})
     held = run_episode(scenario, "rrg-goal", target_success=0.9)
-    again = run_episode(scenario.with_changes(decision=type(scenario.decision)(lift_held_grasp=False)),
+    again = run_episode(scenario.with_changes(decision=replace(scenario.decision, lift_held_grasp=False)),
                         "rrg-goal", target_success=0.9)
     assert held.success and held.actions == 2 and held.steps[-1].final and held.steps[-1].in_place
     assert held.steps[-1].risk < 0.1

@@ -197,7 +197,7 @@ def test_the_cell_fractions_skip_no_cell_that_brute_force_would_count(name, cent
     from wrt_drake.planning.risk import CELL_SAMPLES, goal_fraction, in_goal_set
     from wrt_drake.task.object_goal import goal_offset_region
 
-    region = goal_offset_region(load_object(name))
+    region = goal_offset_region(load_object(name), "inscribed")     # the set's sampling, not a success map
     if center is not None:
         region = replace(region, center=center, shape=shape)
     grid = initial_belief((0.0, 0.0, 0.0), level).grid     # the coarse grid and the fine (refined) one

@@ -163,7 +163,7 @@ def test_a_search_child_is_the_estimators_update_of_the_same_observation(box):
         * np.exp(log_l - log_l.max())
     expected /= expected.sum()
     assert 0.5 * np.abs(child - expected).sum() < 0.15
-    region = goal_offset_region(spec)
+    region = goal_offset_region(spec, "inscribed")
     rho = risk(Belief(grid, child.reshape(grid.shape)), region)
     assert rho == pytest.approx(risk(Belief(grid, expected.reshape(grid.shape)), region), abs=0.03)
     assert rho > risk(belief, region) + 0.02
@@ -204,7 +204,7 @@ def test_after_a_contact_the_leaf_keeps_the_risk_the_estimators_blur_adds(box):
     out of the goal set, more than the prior's risk, less than the bump's share."""
     spec, estimator, grid, search, noise_free = box
     belief = Belief.gaussian(grid, (0.002, 0.002, np.deg2rad(0.7)))
-    prior_risk = risk(belief, goal_offset_region(spec))
+    prior_risk = risk(belief, goal_offset_region(spec, "inscribed"))
     assert prior_risk < 1e-3
     assert noise_free.search(belief.p, 1).values[0] < 1e-3
     goal = search.search(belief.p, 1).values[0]
