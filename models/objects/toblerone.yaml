@@ -19,6 +19,12 @@ why: >
 symmetry_order: 3
 mass_kg: 0.2
 friction: 0.7
+# The WAM closes (and opens) its fingers on the prism at 1 rad/s, not the execution's 3 rad/s: a finger that
+# meets a face stops on it only after an impact that grows with its speed, and at 3 rad/s the goal grasp at an
+# offset of 2-3 cm or 25-30 deg pushed the 200 g, 21 cm prism 5-18 mm and over (2 of 8 true poses in physics on the
+# WAM, the floating hand as often); at 1 rad/s it moved it <= 2 mm and 7 deg at the same poses, and the goal
+# grasp still lifts it at every corner of its tolerance (issue 15, docs/history.md). The floating hand keeps 3 rad/s.
+wam_finger_speed_rad_s: 1.0
 resting: {rpy_deg: [0, 0, 90], origin: bbox}
 pieces:
   - {kind: mesh, name: prism, file: meshes/triangular_prism.obj, scale: [0.065, 0.065, 0.21]}

@@ -12,6 +12,8 @@ The schema (units SI unless a key says ``_deg``; every number must be finite)::
     mass_kg: 0.37                  # required, > 0
     friction: 0.8                  # optional (default 0.8), > 0
     hydroelastic_modulus_pa: 1e7   # optional (default 1e7), > 0
+    wam_finger_speed_rad_s: 1.0    # optional (default: the execution's finger_speed_rad_s), > 0: how fast the
+                                   #   WAM's fingers close on this object and open again (every WRT of it)
     rotational_symmetry: false     # optional: true if theta does not matter (a can)
     symmetry_order: 1              # optional: n if turning it by 360/n deg about the vertical axis
                                    #   through its centroid gives the same solid (a Toblerone: 3)
@@ -353,6 +355,9 @@ class ObjectSpec:
     symmetry_order: int = field(default=1, metadata={"check": _symmetry_order})
     friction: PositiveFloat = 0.8
     hydroelastic_modulus_pa: PositiveFloat = 1.0e7
+    #: How fast the WAM closes and opens its fingers in every WRT of this object (rad/s), or None for the
+    #: execution's ``finger_speed_rad_s`` (:meth:`finger_speed_on`). An execution setting, not part of the solid.
+    wam_finger_speed_rad_s: PositiveFloat | None = field(default=None, compare=False)
     source: Path | None = field(default=None, compare=False, metadata={"yaml": False})
     #: The fitted motion parameters (``motion/NAME.yaml``, see :mod:`wrt_drake.objects.motion`), or None.
     #: Not part of the solid: two specs differing only here compare equal (and share their geometry).
@@ -365,6 +370,11 @@ class ObjectSpec:
     #: :func:`wrt_drake.task.object_goal.goal_success_map`.
     robot_success_maps: dict[str, SuccessMap] = field(default_factory=dict, compare=False,
                                                       metadata={"yaml": False})
+
+    def finger_speed_on(self, robot: str) -> float | None:
+        """The finger speed (rad/s) of this object's WRTs on ``robot``: ``wam_finger_speed_rad_s`` on the WAM,
+        else None (the execution's ``finger_speed_rad_s``)."""
+        return self.wam_finger_speed_rad_s if robot == "wam" else None
 
     @property
     def has_mesh(self) -> bool:

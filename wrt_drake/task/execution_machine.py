@@ -21,8 +21,9 @@ The motions:
   ``t_k = t_{k-1} + max(|p_k - p_{k-1}| / v, angle(R_{k-1}^T R_k) / omega, max_j |q_kj - q_(k-1)j| / vmax_j,
   MIN_SEGMENT_TIME_S)`` (:func:`time_path`) and commanded by piecewise-linear interpolation
   (:func:`interpolate_path`);
-* a closing finger's inner-joint command rises by ``finger_speed_rad_s * h`` per period up to
-  :data:`~wrt_drake.robot.hand_layout.INNER_MAX`; the finger stops (its command set to where it is) when it
+* a closing finger's inner-joint command rises by ``finger_speed_rad_s * h`` per period (the WRT's own
+  ``finger_speed_rad_s`` where it has one, else the execution's; the fingers open again at the speed they
+  closed at) up to :data:`~wrt_drake.robot.hand_layout.INNER_MAX`; the finger stops (its command set to where it is) when it
   feels a contact, lags its command by :data:`STALL_RAD`, or is within :data:`FULLY_CLOSED_MARGIN_RAD` of
   the joint limit with the command at the limit.
 
@@ -74,7 +75,9 @@ PRESHAPE_TIMEOUT_S = 1.0
 """Longest wait for the preshape (s); the guarded move starts anyway afterwards."""
 
 CLOSE_TIMEOUT_S = 3.0
-"""Longest the fingers close (s); fingers still moving then are stopped where they are."""
+"""Longest the fingers close (s); fingers still moving then are stopped where they are. Fingers slower than the
+execution's ``finger_speed_rad_s`` (a WRT's own speed) get proportionally longer
+(:meth:`ExecutionMachine._finger_time`)."""
 
 STALL_RAD = 0.25
 """A finger lagging its command by this much (rad) is blocked (e.g. by an unsensed surface)."""
@@ -83,7 +86,8 @@ FULLY_CLOSED_MARGIN_RAD = 0.02
 """A finger commanded to the joint limit and within this of it (rad) is fully closed."""
 
 OPEN_TIMEOUT_S = 1.5
-"""Longest wait for the fingers to open (s); a finger held by the object stays put."""
+"""Longest wait for the fingers to open (s); a finger held by the object stays put. Proportionally longer for
+fingers slower than the execution's ``finger_speed_rad_s``, as :data:`CLOSE_TIMEOUT_S`."""
 
 OPEN_RAD = 0.1
 """Inner joints below this (rad) count as open."""
@@ -346,6 +350,7 @@ class ExecutorMemory:
     completed: tuple = ()  # every result so far, oldest first (a runner may look past the current one)
     region: ObjectRegion | None = None   # the object's region under the belief when the request was accepted
     path_free: np.ndarray | None = None  # the follow path's segments timed at full speed (fast profile)
+    finger_speed: float | None = None    # the speed the fingers last closed at, to open at (None: the execution's)
 
     def __copy__(self):
         clone = object.__new__(type(self))
@@ -643,12 +648,25 @@ class ExecutionMachine:
         """Ramp the inner-joint commands down to open at the fingers' closing speed; True once the measured
         inner joints are open (below :data:`OPEN_RAD`, or after :data:`OPEN_TIMEOUT_S`). A step command would
         swing a finger that closed fully past the object back at tens of rad/s, and its back would bat the
-        object away."""
-        step = self._config.finger_speed_rad_s * self._config.control_period_s
+        object away. The speed is the one the fingers last closed at (:meth:`_finger_step`)."""
+        step = self._finger_step(memory.finger_speed)
         memory.hand_cmd = np.concatenate([memory.hand_cmd[:1], np.maximum(memory.hand_cmd[1:] - step, 0.0)])
         inner = hand_q[list(hand_layout.INNER_INDICES)]
         opened = bool(np.all(memory.hand_cmd[1:] == 0.0) and np.all(inner < OPEN_RAD))
-        return opened or t - memory.phase_t0 > OPEN_TIMEOUT_S
+        return opened or t - memory.phase_t0 > self._finger_time(OPEN_TIMEOUT_S, memory.finger_speed)
+
+    def _finger_step(self, speed: float | None) -> float:
+        """How far a moving finger's inner-joint command goes in one control period (rad):
+        ``speed * control_period_s``, ``speed`` a WRT's ``finger_speed_rad_s`` (None: the execution's)."""
+        return (self._config.finger_speed_rad_s if speed is None else speed) * self._config.control_period_s
+
+    def _finger_time(self, timeout_s: float, speed: float | None) -> float:
+        """A finger time-out (s) for fingers moving at ``speed`` (a WRT's ``finger_speed_rad_s``; None: the
+        execution's, for which it is ``timeout_s`` itself): ``timeout_s * max(1, v_exec / speed)``, so that a
+        slower finger gets as far before it is cut off."""
+        if speed is None:
+            return timeout_s
+        return timeout_s * max(1.0, self._config.finger_speed_rad_s / speed)
 
     @staticmethod
     def _follow_path(memory, t) -> float:
@@ -745,6 +763,7 @@ class ExecutionMachine:
         memory.finger_by_contact = tuple(by_contact)
         memory.finger_contacts = tuple(contacts)
         memory.finger_q = tuple((hand_q.copy(),) for _ in FINGER_ASPECTS)
+        memory.finger_speed = memory.request.wrt.finger_speed_rad_s
         self._enter(memory, Phase.CLOSE, t)
 
     def _close(self, memory, t, arm_q, hand_q, tactile):
@@ -757,7 +776,7 @@ class ExecutionMachine:
         by_contact = list(memory.finger_by_contact)
         contacts = list(memory.finger_contacts)
         finger_q = list(memory.finger_q)
-        step = self._config.finger_speed_rad_s * self._config.control_period_s
+        step = self._finger_step(memory.finger_speed)
         for i, finger in enumerate(FINGER_ASPECTS):
             if not active[i]:
                 continue
@@ -776,7 +795,7 @@ class ExecutionMachine:
         memory.hand_cmd = cmd
         memory.finger_active, memory.finger_by_contact = tuple(active), tuple(by_contact)
         memory.finger_contacts, memory.finger_q = tuple(contacts), tuple(finger_q)
-        if any(active) and t - memory.phase_t0 < CLOSE_TIMEOUT_S:
+        if any(active) and t - memory.phase_t0 < self._finger_time(CLOSE_TIMEOUT_S, memory.finger_speed):
             return
         memory.stop_inner = hand_q[list(hand_layout.INNER_INDICES)].copy()
         if memory.request.lift or memory.request.wrt.kind == REORIENT:

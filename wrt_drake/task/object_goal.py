@@ -28,7 +28,8 @@ def goal_wrt(spec: ObjectSpec, robot: str = "floating") -> WorldRelativeTrajecto
         waypoints.insert(0, above)
     return WorldRelativeTrajectory(name="goal", kind=GOAL, X_OH=np.stack(waypoints),
                                    spread=np.deg2rad(grasp.spread_deg),
-                                   description=f"goal grasp of the {spec.name}")
+                                   description=f"goal grasp of the {spec.name}",
+                                   finger_speed_rad_s=spec.finger_speed_on(robot))
 
 
 def goal_grasp_region(spec: ObjectSpec) -> GoalRegion:

@@ -26,6 +26,10 @@ class WorldRelativeTrajectory:
     (rad) of every finger during the motion (0 = straight out, fully open).
     ``kind``: ``"goal"``, ``"info"`` or ``"reorient"``; ``reorientation_angle`` (rad): how far a re-orientation
     WRT means to turn the object about its centre of mass.
+    ``finger_speed_rad_s``: how fast the fingers close after the guarded move, and open again when the hand lets
+    go (rad/s of every inner joint); None: the execution's ``finger_speed_rad_s``. A closing finger that meets
+    the object stops on it, but only after an impact whose impulse grows with this speed: a light, tall object
+    (the toblerone on the WAM, see ``wam_finger_speed_rad_s`` in its object file) is pushed over by it.
     """
 
     name: str
@@ -35,6 +39,7 @@ class WorldRelativeTrajectory:
     preshape_inner: float = 0.0
     description: str = ""
     reorientation_angle: float = 0.0
+    finger_speed_rad_s: float | None = None
 
     def __post_init__(self):
         X_OH = np.asarray(self.X_OH, dtype=float)
@@ -42,6 +47,10 @@ class WorldRelativeTrajectory:
             raise ValueError(f"WRT {self.name!r}: X_OH must have shape (K, 4, 4), got {X_OH.shape}")
         if self.kind not in (GOAL, INFO, REORIENT):
             raise ValueError(f"WRT {self.name!r}: unknown kind {self.kind!r}")
+        if self.finger_speed_rad_s is not None and not (np.isfinite(self.finger_speed_rad_s)
+                                                       and self.finger_speed_rad_s > 0.0):
+            raise ValueError(f"WRT {self.name!r}: finger_speed_rad_s must be a finite number > 0, "
+                             f"got {self.finger_speed_rad_s!r}")
         object.__setattr__(self, "X_OH", X_OH)
 
     def instantiate(self, X_WO: np.ndarray) -> np.ndarray:

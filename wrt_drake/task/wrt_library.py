@@ -49,6 +49,7 @@ Hand-frame facts the WRTs rely on (H: origin at the mounting face, +z the palm n
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -325,17 +326,21 @@ def default_info_wrts(spec: ObjectSpec, geometry, minimum: int = 2) -> list[Worl
 def wrt_set(spec: ObjectSpec, geometry=None, robot: str = "floating") -> list[WorldRelativeTrajectory]:
     """``T`` for the object and the robot: the goal WRT first, then the hand-written WRTs of
     ``models/wrts/NAME.yaml`` for that robot if that file exists, else :func:`default_info_wrts` from
-    ``geometry`` (its ObjectGeometry; built from ``spec`` when not given)."""
+    ``geometry`` (its ObjectGeometry; built from ``spec`` when not given). On a robot the object names a finger
+    speed for (:meth:`~wrt_drake.objects.spec.ObjectSpec.finger_speed_on`), every WRT closes its fingers at it."""
     if robot not in ROBOTS:
         raise ValueError(f"unknown robot {robot!r}; choose from {', '.join(ROBOTS)}")
-    wrts = [goal_wrt(spec, robot)]
     path = wrt_dir() / f"{spec.name}.yaml"
     if path.is_file():
-        wrts += load_wrt_file(path, spec.name, robot)
+        others = load_wrt_file(path, spec.name, robot)
     else:
         if geometry is None:
             from wrt_drake.objects.geometry import object_geometry
             geometry = object_geometry(spec)
-        wrts += default_info_wrts(spec, geometry)
+        others = default_info_wrts(spec, geometry)
+    speed = spec.finger_speed_on(robot)
+    if speed is not None:
+        others = [dataclasses.replace(wrt, finger_speed_rad_s=speed) for wrt in others]
+    wrts = [goal_wrt(spec, robot), *others]
     assert wrts[0].kind == GOAL
     return wrts
