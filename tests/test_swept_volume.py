@@ -7,7 +7,7 @@ from scipy.spatial import cKDTree
 from wrt_drake import poses
 from wrt_drake.geometry import swept_volume
 from wrt_drake.geometry.hand_points import HAND_LINKS, hand_link_poses, swept_points
-from wrt_drake.geometry.swept_volume import (_step_bounds, region_swept_points, resample_path, slerp_segment,
+from wrt_drake.geometry.swept_volume import (_step_bounds, region_swept_points, resample_path,
                                              swept_link_poses)
 
 
@@ -55,7 +55,7 @@ def test_region_sweep_matches_the_full_sweep_inside_the_region():
 
 
 def _resample_path_one_slerp_per_piece(X_WH_path, hand_q_path, max_step):
-    """The resampling as it was before :func:`slerp_segment`: :func:`poses.slerp_rotation` for every piece."""
+    """The resampling as it was before the batched slerp: :func:`poses.slerp_rotation` for every piece."""
     steps = _step_bounds(X_WH_path, hand_q_path)
     X_out, q_out = [X_WH_path[0]], [hand_q_path[0]]
     travelled = 0.0
@@ -85,9 +85,9 @@ def test_a_segment_slerp_is_bit_for_bit_the_one_at_a_time_slerp(R1):
     R0 = poses.rotation_rpy(0.2, 0.1, -0.4)
     R1 = R0 @ R1
     fractions = [m / 7 for m in range(1, 7)]
-    for s, R in zip(fractions, slerp_segment(R0, R1, fractions)):
+    for s, R in zip(fractions, poses.slerp_rotations(R0, R1, fractions)):
         assert np.array_equal(R, poses.slerp_rotation(R0, R1, s))
-    assert slerp_segment(R0, R1, []) == []
+    assert poses.slerp_rotations(R0, R1, []) == []
 
 
 def test_resampling_is_bit_for_bit_the_one_slerp_per_piece_resampling():

@@ -114,14 +114,21 @@ def rotation_angle_between(R_a: np.ndarray, R_b: np.ndarray) -> float:
 
 
 def slerp_rotation(R0: np.ndarray, R1: np.ndarray, s: float) -> np.ndarray:
-    """Rotation a fraction ``s`` of the way from ``R0`` to ``R1`` along the geodesic:
-    ``R0 exp(s angle [k]x)``, with ``angle [k]x`` the axis-angle of ``R = R0^T R1`` (Rodrigues' formula
-    ``exp(a [k]x) = I + sin(a) [k]x + (1 - cos(a)) [k]x^2``). ``R0`` itself below 1e-9 rad; near a half
-    turn the axis comes from the symmetric part of ``R``."""
+    """Rotation a fraction ``s`` of the way from ``R0`` to ``R1`` along the geodesic (:func:`slerp_rotations`)."""
+    return slerp_rotations(R0, R1, (s,))[0]
+
+
+def slerp_rotations(R0: np.ndarray, R1: np.ndarray, fractions) -> list[np.ndarray]:
+    """The rotations the fractions ``fractions`` of the way from ``R0`` to ``R1`` along the geodesic:
+    ``R0 exp(s angle [k]x)``, with ``angle [k]x`` the axis-angle of ``R = R0^T R1`` (found once for all the
+    fractions; Rodrigues' formula ``exp(a [k]x) = I + sin(a) [k]x + (1 - cos(a)) [k]x^2``). ``R0`` itself
+    below 1e-9 rad; near a half turn the axis comes from the symmetric part of ``R``."""
+    if len(fractions) == 0:
+        return []
     R = R0.T @ R1
     angle = rotation_angle(R)
     if angle < 1e-9:
-        return R0.copy()
+        return [R0.copy() for _ in fractions]
     if np.pi - angle < 1e-6:
         # Axis from the symmetric part for a half-turn.
         w, v = np.linalg.eigh((R + R.T) / 2.0)
@@ -129,5 +136,4 @@ def slerp_rotation(R0: np.ndarray, R1: np.ndarray, s: float) -> np.ndarray:
     else:
         axis = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) / (2.0 * np.sin(angle))
     K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    a = s * angle
-    return R0 @ (np.eye(3) + np.sin(a) * K + (1.0 - np.cos(a)) * K @ K)
+    return [R0 @ (np.eye(3) + np.sin(s * angle) * K + (1.0 - np.cos(s * angle)) * K @ K) for s in fractions]

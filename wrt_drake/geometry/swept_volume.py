@@ -11,7 +11,7 @@ The estimator sweeps each aspect's path once per part of a belief (its fine wind
 with regions of different centres: the link poses along the resampled path depend on the path alone, so
 :func:`swept_link_poses` keeps the last few (keyed by the path's bytes, the links and the step) and the
 second sweep only marks its voxels. Interpolated orientations share their segment's axis-angle
-(:func:`slerp_segment`), the same operations as :func:`~wrt_drake.poses.slerp_rotation`, so the same bits.
+(:func:`~wrt_drake.poses.slerp_rotations`, which :func:`~wrt_drake.poses.slerp_rotation` also is), so the same bits.
 """
 
 from __future__ import annotations
@@ -41,30 +41,6 @@ def _step_bounds(X: np.ndarray, q: np.ndarray) -> np.ndarray:
     return dt + HAND_RADIUS_M * angle + FINGER_RADIUS_M * dq
 
 
-def slerp_segment(R0: np.ndarray, R1: np.ndarray, fractions) -> list[np.ndarray]:
-    """``[poses.slerp_rotation(R0, R1, s) for s in fractions]``, the axis-angle of ``R0^T R1`` found once:
-    ``R0 exp(s angle [k]x)`` by Rodrigues' formula, with the same operations in the same order as
-    :func:`~wrt_drake.poses.slerp_rotation` (``R0`` itself below 1e-9 rad; the axis of a half turn from the
-    symmetric part)."""
-    if not fractions:
-        return []
-    R = R0.T @ R1
-    angle = poses.rotation_angle(R)
-    if angle < 1e-9:
-        return [R0.copy() for _ in fractions]
-    if np.pi - angle < 1e-6:
-        w, v = np.linalg.eigh((R + R.T) / 2.0)
-        axis = v[:, np.argmax(w)]
-    else:
-        axis = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) / (2.0 * np.sin(angle))
-    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    out = []
-    for s in fractions:
-        a = s * angle
-        out.append(R0 @ (np.eye(3) + np.sin(a) * K + (1.0 - np.cos(a)) * K @ K))
-    return out
-
-
 def resample_path(X_WH_path: np.ndarray, hand_q_path: np.ndarray, max_step: float):
     """Configurations along the path such that no hand point moves more than ``max_step`` between
     consecutive ones: redundant samples are dropped (the motion since the last kept sample, bounded by the
@@ -84,7 +60,7 @@ def resample_path(X_WH_path: np.ndarray, hand_q_path: np.ndarray, max_step: floa
         pieces = max(1, int(np.ceil(steps[k - 1] / max_step))) if steps[k - 1] > max_step else 1
         X0, X1, q0, q1 = X_WH_path[k - 1], X_WH_path[k], hand_q_path[k - 1], hand_q_path[k]
         fractions = [m / pieces for m in range(1, pieces)]
-        for t, R in zip(fractions, slerp_segment(X0[:3, :3], X1[:3, :3], fractions)):
+        for t, R in zip(fractions, poses.slerp_rotations(X0[:3, :3], X1[:3, :3], fractions)):
             X = np.eye(4)
             X[:3, :3] = R
             X[:3, 3] = (1.0 - t) * X0[:3, 3] + t * X1[:3, 3]
